@@ -1,0 +1,141 @@
+"""Line ends: weak boundary data through the cable's own numerical flux.
+
+Each end supplies the exterior (ghost) state of the local Lax–Friedrichs flux, written out
+as its contributions to the boundary terms of the strain equation (``q_flux``) and of the
+momentum equation (``momentum_flux``); ``n`` is the outward normal (−1 at s = 0, +1 at
+s = L).  See ``docs/theory.md`` §Boundary data.
+
+* :class:`Motion`: prescribed position r_b(t) and velocity v_b(t) (anchor, fairlead,
+  body attachment).  Ghost v_e = 2 v_b − v, q_e = q: the strain flux sees exactly v_b and
+  the momentum flux is T q/|q| n − λ γ0 (v − v_b), the Godunov flux of the linear wave.
+* :class:`Force`: prescribed end force F_b (free end for F_b = 0).  Ghost T_e n = 2 F_b − T n,
+  v_e = v: the momentum flux is exactly F_b.
+
+End data are ``fem.Constant`` values updated by :meth:`update` once per stage; nothing is
+recompiled per step.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+MotionFn = Callable[[float], tuple[np.ndarray, np.ndarray]]
+
+
+class Motion:
+    """Prescribed end motion r_b(t), v_b(t).
+
+    Args:
+        position: a ``fem.Constant`` (3,) or UFL expression of the end position [m].
+        velocity: a ``fem.Constant`` (3,) or UFL expression of the end velocity [m/s].
+        motion: optional callable t -> (position, velocity) that :meth:`update` writes
+            into the constants (when they are constants).
+    """
+
+    kind = "motion"
+
+    def __init__(self, position, velocity, motion: MotionFn | None = None):
+        self.position = position
+        self.velocity = velocity
+        self.motion = motion
+
+    def update(self, t: float) -> None:
+        """Write r_b(t), v_b(t) into the constants."""
+        if self.motion is not None:
+            p, v = self.motion(t)
+            self.position.value[:] = p
+            self.velocity.value[:] = v
+
+    def q_flux(self, st, n, lam, tension_vector):
+        """Boundary contribution to the strain equation: +v_b n."""
+        return self.velocity * n
+
+    def momentum_flux(self, st, n, lam, tension_vector):
+        """Boundary contribution to the momentum equation: T n − λ γ0 (v − v_b)."""
+        return tension_vector * n - lam * st.props.gamma0 * (st.v - self.velocity)
+
+    # statics -------------------------------------------------------------------------
+    def static_position(self, st):
+        """Trace of r used by the static compatibility equation."""
+        return self.position
+
+    def static_force(self, st, n, tension_vector, penalty):
+        """End force on the line in the static equilibrium."""
+        return tension_vector * n + penalty * (self.position - st.r)
+
+
+class Force:
+    """Prescribed force F_b [N] on the line end (a free end for F_b = 0).
+
+    Args:
+        force: a ``fem.Constant`` (3,) or UFL expression [N].
+        update_fn: optional callable t -> force written into the constant by :meth:`update`.
+    """
+
+    kind = "force"
+
+    def __init__(self, force, update_fn: Callable[[float], np.ndarray] | None = None):
+        self.force = force
+        self.update_fn = update_fn
+
+    def update(self, t: float) -> None:
+        """Write F_b(t) into the constant."""
+        if self.update_fn is not None:
+            self.force.value[:] = self.update_fn(t)
+
+    def q_flux(self, st, n, lam, tension_vector):
+        """Strain-equation boundary term: v n − (T q/|q| − F_b n)/(γ0 λ)."""
+        return st.v * n - (tension_vector - self.force * n) / (st.props.gamma0 * lam)
+
+    def momentum_flux(self, st, n, lam, tension_vector):
+        """Momentum boundary term: exactly F_b."""
+        return self.force
+
+    def static_position(self, st):
+        return st.r
+
+    def static_force(self, st, n, tension_vector, penalty):
+        return self.force
+
+
+def circle_motion(
+    center, amplitude: float, period: float, ramp_periods: float = 2.0, phase: float = 0.0
+) -> MotionFn:
+    """Fairlead on a circle in the x–z plane about ``center`` (paper §4.2).
+
+    r(t) = c + ρ(t) a (cos(ωt + φ), 0, sin(ωt + φ)): a circle about the mean position c,
+    with the cosine amplitude ramp ρ(t) = ½(1 − cos(π t / t_r)) for t < t_r =
+    ramp_periods·period and ρ = 1 after.  ρ(0) = ρ'(0) = 0: the end starts at c, at rest.
+
+    Args:
+        center: mean position [m].  amplitude: a [m].  period: T_p [s].
+        ramp_periods: ramp length in periods.  phase: φ [rad].
+    """
+    c = np.asarray(center, dtype=float)
+    w = 2.0 * np.pi / period
+    tr = ramp_periods * period
+
+    def f(t: float):
+        if tr > 0 and t < tr:
+            rho = 0.5 * (1.0 - np.cos(np.pi * t / tr))
+            drho = 0.5 * np.pi / tr * np.sin(np.pi * t / tr)
+        else:
+            rho, drho = 1.0, 0.0
+        ph = w * t + phase
+        e = np.array([np.cos(ph), 0.0, np.sin(ph)])
+        de = w * np.array([-np.sin(ph), 0.0, np.cos(ph)])
+        return c + amplitude * rho * e, amplitude * (drho * e + rho * de)
+
+    return f
+
+
+def fixed_motion(position) -> MotionFn:
+    """A fixed point (anchor)."""
+    p = np.asarray(position, dtype=float)
+    z = np.zeros(3)
+    return lambda t: (p, z)
+
+
+__all__ = ["Force", "Motion", "circle_motion", "fixed_motion"]

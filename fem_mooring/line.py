@@ -1,0 +1,65 @@
+"""Plain data describing a line and its ends, independent of FEniCSx.
+
+Scenes (:mod:`fem_mooring.scene`) produce these; :class:`fem_mooring.system.CableSystem`
+turns them into UFL forms.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .laws import Law
+
+
+@dataclass
+class EndSpec:
+    """One line end.
+
+    Attributes:
+        kind: ``fixed`` (anchor), ``motion`` (prescribed r(t), v(t)) or ``force``.
+        position: position at t = 0 [m] (``fixed`` and ``motion``; also the static position).
+        motion: callable t -> (position [m], velocity [m/s]) for ``motion``.
+        force: constant end force [N] for ``force`` (zeros: a free end).
+        velocity_expr: optional UFL expression of the end velocity (manufactured solutions).
+        position_expr: optional UFL expression of the end position.
+    """
+
+    kind: str
+    position: np.ndarray | None = None
+    motion: Callable | None = None
+    force: np.ndarray | None = None
+    velocity_expr: object | None = None
+    position_expr: object | None = None
+
+
+@dataclass
+class LineSpec:
+    """One line.
+
+    Attributes:
+        name: label used in outputs.
+        length: unstretched length L [m].
+        elements: number of elements N.
+        law: constitutive law T(ε, ε̇).
+        gamma0: mass per unstretched length γ0 [kg/m].
+        diameter: hydrodynamic diameter d [m].
+        density: material density ρ_c [kg/m^3] (buoyancy γ0/ρ_c per length).
+        terms: distributed terms, name -> parameters (``gravity``, ``drag``, ...).
+        start: end at s = 0.  end: end at s = L.
+        sources: optional manufactured source force density (UFL callable of the state).
+    """
+
+    name: str
+    length: float
+    elements: int
+    law: Law
+    gamma0: float
+    diameter: float
+    density: float
+    terms: dict[str, dict] = field(default_factory=dict)
+    start: EndSpec = field(default_factory=lambda: EndSpec("free"))
+    end: EndSpec = field(default_factory=lambda: EndSpec("free"))
+    source: Callable | None = None

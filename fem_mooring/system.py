@@ -1,0 +1,379 @@
+"""The semi-discrete DG cable system M(u) u_t = R(u) for every line of a scene.
+
+All lines share one mesh and one function space (:mod:`fem_mooring.mesh`), so the residual
+is one compiled form and one assembly call.  The unknown of each line is the 9-vector
+u = (r, v, q) in DG(P) with nodes at Gauss points (diagonal mass).  See ``docs/theory.md``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import ufl
+from dolfinx import fem
+from petsc4py import PETSc
+
+from . import compat
+from .ends import Force, Motion
+from .fluid import Fluid
+from .line import EndSpec, LineSpec
+from .mesh import END, START, build_mesh
+from .terms import AddedMass, CableState, Source, Tension, make_term
+
+
+@dataclass
+class Environment:
+    """Gravity, water and seabed.
+
+    Attributes:
+        g: gravitational acceleration [m/s^2].
+        rho: water density [kg/m^3].
+        depth: water depth [m]; the seabed is at z = −depth.
+    """
+
+    g: float = 9.81
+    rho: float = 1025.0
+    depth: float = 90.0
+
+
+class _Consts:
+    """Attribute bag of ``fem.Constant`` values."""
+
+    def __init__(self, domain, **values):
+        for k, v in values.items():
+            setattr(self, k, compat.constant(domain, v))
+
+
+def _vec(u, a):
+    return ufl.as_vector([u[a + i] for i in range(3)])
+
+
+class LineModel:
+    """One line in the shared system: constants, terms, ends and its node layout."""
+
+    def __init__(self, spec: LineSpec, index: int, system: CableSystem):
+        self.spec, self.index = spec, index
+        dom = system.mesh
+        self.props = _Consts(
+            dom, gamma0=spec.gamma0, diameter=spec.diameter, density=spec.density
+        )
+        law = spec.law
+        params = list(law.coefficients) + ([law.damping] if law.viscous else [])
+        self.law_constants = [compat.constant(dom, c) for c in params]
+        self.kappa = compat.constant(dom, 0.0)
+        self.tension = Tension(law, self.law_constants, self.kappa)
+        self.added_mass = None
+        self.terms = []
+        for name, p in spec.terms.items():
+            if name == "added_mass":
+                self.added_mass = AddedMass(**p)
+            else:
+                self.terms.append(make_term(name, **p))
+        self.ends = [self._make_end(spec.start, dom), self._make_end(spec.end, dom)]
+
+    @staticmethod
+    def _make_end(e: EndSpec, dom):
+        if e.kind in ("fixed", "motion"):
+            if e.velocity_expr is not None:
+                return Motion(e.position_expr, e.velocity_expr)
+            pos = compat.constant(dom, np.asarray(e.position, float))
+            vel = compat.constant(dom, np.zeros(3))
+            motion = e.motion
+            if e.kind == "fixed":
+                motion = None
+            return Motion(pos, vel, motion)
+        if e.kind in ("force", "free"):
+            f = np.zeros(3) if e.force is None else np.asarray(e.force, float)
+            return Force(compat.constant(dom, f))
+        raise ValueError(f"end kind {e.kind!r}; allowed: fixed, motion, force, free")
+
+    @property
+    def needs_strain_rate(self) -> bool:
+        return self.tension.needs_strain_rate
+
+
+class CableSystem:
+    """All lines of a scene as one DG system.
+
+    Args:
+        lines: the :class:`LineSpec` of every line.
+        degree: polynomial degree P ≥ 1 (same for all lines).
+        env: :class:`Environment`.
+        fluid: :class:`fem_mooring.fluid.Fluid` (still water by default).
+        quadrature_degree: degree of the rule for the non-mass terms (default 2P + 2:
+            P + 2 Gauss points, one more than the nodes, to limit aliasing).
+    """
+
+    def __init__(
+        self,
+        lines: list[LineSpec],
+        *,
+        degree: int,
+        env: Environment | None = None,
+        fluid: Fluid | None = None,
+        quadrature_degree: int | None = None,
+    ):
+        self.specs = lines
+        self.degree = P = int(degree)
+        self.env_data = env or Environment()
+        self.fluid = fluid or Fluid(density=self.env_data.rho)
+        self.mesh, self.ctags, self.ftags, self.line_meshes = build_mesh(
+            [ln.length for ln in lines], [ln.elements for ln in lines]
+        )
+        dom = self.mesh
+        self.V = compat.dg_vector_space(dom, P, 9)
+        self.u = fem.Function(self.V, name="u")
+        self.udot = fem.Function(self.V, name="udot")
+        self.t = compat.constant(dom, 0.0)
+        e = self.env_data
+        self.env = _Consts(dom, g=e.g, rho=e.rho, seabed_z=-e.depth, load_factor=1.0)
+        self.qdeg = quadrature_degree or 2 * P + 2
+        self.lines = [LineModel(s, k, self) for k, s in enumerate(lines)]
+        self._build_forms()
+        self._build_layout()
+
+    # ---------------------------------------------------------------- forms ----------
+    def state(self, line: LineModel, u, udot) -> CableState:
+        """UFL state of one line from the fields ``u`` and ``udot``."""
+        x = ufl.SpatialCoordinate(self.mesh)
+        return CableState(
+            r=_vec(u, 0), v=_vec(u, 3), q=_vec(u, 6), qdot=_vec(udot, 6), t=self.t,
+            s=x[0] - self.line_meshes[line.index].offset, props=line.props, env=self.env,
+            fluid=self.fluid,
+        )
+
+    def _measures(self):
+        md = {"quadrature_degree": self.qdeg}
+        dx = ufl.Measure("dx", domain=self.mesh, subdomain_data=self.ctags, metadata=md)
+        dxm = ufl.Measure(
+            "dx", domain=self.mesh, subdomain_data=self.ctags,
+            metadata={"quadrature_degree": 2 * self.degree + 1},
+        )
+        dS = ufl.Measure("dS", domain=self.mesh, subdomain_data=self.ftags, metadata=md)
+        ds = ufl.Measure("ds", domain=self.mesh, subdomain_data=self.ftags, metadata=md)
+        return dx, dxm, dS, ds
+
+    def line_residual(self, line: LineModel, u, udot, phi):
+        """Residual pieces (R_r, R_q, R_v) of one line (paper Eqs. 1–2 in DG form)."""
+        dx, dxm, dS, ds = self._measures()
+        k = line.index
+        st = self.state(line, u, udot)
+        pr, pv, pq = _vec(phi, 0), _vec(phi, 3), _vec(phi, 6)
+        n = compat.facet_normal(self.mesh)[0]
+        npl = n("+")
+        g0 = line.props.gamma0
+        Tvec = line.tension.flux(st)
+        lam = line.tension.wave_speed(st)
+        lam_f = ufl.max_value(lam("+"), lam("-"))
+        v, q = st.v, st.q
+
+        R_r = ufl.inner(v, pr) * dxm(k)
+
+        Fq = -ufl.avg(v) * npl + 0.5 * lam_f * (q("+") - q("-"))
+        R_q = -ufl.inner(v, pq.dx(0)) * dx(k) - ufl.inner(Fq, pq("+") - pq("-")) * dS(k)
+
+        Fv = -ufl.avg(Tvec) * npl + 0.5 * lam_f * g0 * (v("+") - v("-"))
+        R_v = -ufl.inner(Tvec, pv.dx(0)) * dx(k) - ufl.inner(Fv, pv("+") - pv("-")) * dS(k)
+
+        for end, tag in zip(line.ends, (START + k, END + k), strict=True):
+            R_q += ufl.inner(end.q_flux(st, n, lam, Tvec), pq) * ds(tag)
+            R_v += ufl.inner(end.momentum_flux(st, n, lam, Tvec), pv) * ds(tag)
+        for term in line.terms:
+            R_v += term.residual(st, pv, dx(k))
+        if line.spec.source is not None:
+            R_v += Source(line.spec.source(st)).residual(st, pv, dx(k))
+        return R_r, R_q, R_v
+
+    def line_mass(self, line: LineModel, u, udot, phi):
+        """Mass form Σ ∫ (r_t·φ_r + (γ0 v_t + m_a (I − t tᵀ) v_t)·φ_v + q_t·φ_q) (Gauss rule)."""
+        _, dxm, _, _ = self._measures()
+        st = self.state(line, u, udot)
+        rt, vt, qt = _vec(udot, 0), _vec(udot, 3), _vec(udot, 6)
+        pr, pv, pq = _vec(phi, 0), _vec(phi, 3), _vec(phi, 6)
+        inertia = line.props.gamma0 * vt
+        if line.added_mass is not None:
+            inertia = inertia + line.added_mass.inertia(st, vt)
+        return (ufl.inner(rt, pr) + ufl.inner(inertia, pv) + ufl.inner(qt, pq)) * dxm(line.index)
+
+    def _build_forms(self):
+        phi = ufl.TestFunction(self.V)
+        du = ufl.TrialFunction(self.V)
+        R_r = R_q = R_v = M = None
+        for line in self.lines:
+            rr, rq, rv = self.line_residual(line, self.u, self.udot, phi)
+            m = self.line_mass(line, self.u, self.udot, phi)
+            R_r = rr if R_r is None else R_r + rr
+            R_q = rq if R_q is None else R_q + rq
+            R_v = rv if R_v is None else R_v + rv
+            M = m if M is None else M + m
+        self.viscous = any(ln.needs_strain_rate for ln in self.lines)
+        self.ufl_residual = R_r + R_q + R_v
+        if self.viscous:
+            self.form_q = compat.compile_form(R_q)
+            self.form_rv = compat.compile_form(R_r + R_v)
+        else:
+            self.form_all = compat.compile_form(self.ufl_residual)
+        self.ufl_implicit = M - self.ufl_residual
+        self.shift = compat.constant(self.mesh, 1.0)
+        self._ufl_jacobian = ufl.derivative(self.ufl_implicit, self.u, du) + self.shift * (
+            ufl.derivative(self.ufl_implicit, self.udot, du)
+        )
+        self._implicit_forms = None
+        ones = ufl.as_vector([1.0] * 9)
+        _, dxm, _, _ = self._measures()
+        w = compat.assemble_vector(
+            compat.create_vector(compat.compile_form(ufl.inner(ones, phi) * dxm)),
+            compat.compile_form(ufl.inner(ones, phi) * dxm),
+        )
+        self.node_weight = w.getArray().reshape(-1, 9)[:, 0].copy()
+        self.b = compat.create_vector(self.form_q if self.viscous else self.form_all)
+        self.b2 = compat.create_vector(self.form_q if self.viscous else self.form_all)
+
+    def implicit_forms(self):
+        """Compiled (F, J) of the implicit form F(t, u, u_t) = M(u) u_t − R(u) (lazy)."""
+        if self._implicit_forms is None:
+            F = compat.compile_form(self.ufl_implicit)
+            J = compat.compile_form(self._ufl_jacobian)
+            self._implicit_forms = (F, J)
+        return self._implicit_forms
+
+    # --------------------------------------------------------------- layout ----------
+    def _build_layout(self):
+        xs = compat.dof_coordinates(self.V)
+        P = self.degree
+        n_nodes = self.node_weight.size
+        self.n_nodes, self.size = n_nodes, 9 * n_nodes
+        gam = np.zeros(n_nodes)
+        ma = np.zeros(n_nodes)
+        self.line_nodes = []
+        for line, lm in zip(self.lines, self.line_meshes, strict=True):
+            nodes = np.empty((lm.elements, P + 1), dtype=np.int64)
+            for i, c in enumerate(lm.cells):
+                d = compat.cell_dofs(self.V, c)
+                nodes[i] = d[np.argsort(xs[d])]
+            self.line_nodes.append(nodes)
+            gam[nodes] = line.spec.gamma0
+            if line.added_mass is not None:
+                p = line.spec.terms["added_mass"]
+                ma[nodes] = p["cmn"] * self.env_data.rho * np.pi * line.spec.diameter**2 / 4.0
+            # reference coordinates of the nodes (Gauss points) and end-evaluation weights
+            h = lm.length / lm.elements
+            xi = (xs[nodes[0]] - lm.offset) / h
+            line.ref_nodes = xi
+            line.end_weights = np.array([_lagrange(xi, 0.0), _lagrange(xi, 1.0)])
+            line.h = h
+            line.s_nodes = xs[nodes] - lm.offset
+        self.node_gamma = gam
+        self.node_added_mass = ma
+        self.has_added_mass = bool(np.any(ma > 0))
+        self._inv_w = 1.0 / self.node_weight
+
+    # ----------------------------------------------------------------- RHS -----------
+    def update_time(self, t: float) -> None:
+        """Set t in the form and in every end's boundary data."""
+        self.t.value = t
+        for line in self.lines:
+            for end in line.ends:
+                end.update(t)
+
+    def rhs(self, t: float, x: np.ndarray, out: np.ndarray) -> np.ndarray:
+        """Explicit right-hand side u_t = M(u)⁻¹ R(u) into ``out`` (no linear solve)."""
+        self.update_time(t)
+        self.u.x.array[:] = x
+        if self.viscous:
+            bq = compat.assemble_vector(self.b, self.form_q).getArray()
+            qd = self.udot.x.array.reshape(-1, 9)
+            qd[:, 6:9] = bq.reshape(-1, 9)[:, 6:9] * self._inv_w[:, None]
+            brv = compat.assemble_vector(self.b2, self.form_rv).getArray()
+            R = (bq + brv).reshape(-1, 9)
+        else:
+            R = compat.assemble_vector(self.b, self.form_all).getArray().reshape(-1, 9)
+        o = out.reshape(-1, 9)
+        iw = self._inv_w[:, None]
+        o[:, 0:3] = R[:, 0:3] * iw
+        o[:, 6:9] = R[:, 6:9] * iw
+        Rv = R[:, 3:6] * iw
+        if self.has_added_mass:
+            q = x.reshape(-1, 9)[:, 6:9]
+            tt = q / np.sqrt(np.einsum("ij,ij->i", q, q))[:, None]
+            tr = np.einsum("ij,ij->i", tt, Rv)[:, None] * tt
+            o[:, 3:6] = (Rv - tr) / (self.node_gamma + self.node_added_mass)[:, None] + tr / (
+                self.node_gamma[:, None]
+            )
+        else:
+            o[:, 3:6] = Rv / self.node_gamma[:, None]
+        return out
+
+    # ----------------------------------------------------------- diagnostics ---------
+    def nodal(self, x: np.ndarray | None = None) -> np.ndarray:
+        """State as (n_nodes, 9) array (a view of ``x`` or of the current field)."""
+        return (self.u.x.array if x is None else x).reshape(-1, 9)
+
+    def line_values(self, k: int, x: np.ndarray | None = None) -> np.ndarray:
+        """Nodal values of line k, shape (N, P + 1, 9), ordered by s."""
+        return self.nodal(x)[self.line_nodes[k]]
+
+    def end_values(self, k: int, which: int, x: np.ndarray | None = None) -> np.ndarray:
+        """Trace of (r, v, q) at s = 0 (which=0) or s = L (which=1) of line k."""
+        vals = self.line_values(k, x)
+        cell = vals[0] if which == 0 else vals[-1]
+        return self.lines[k].end_weights[which] @ cell
+
+    def strain(self, k: int, x: np.ndarray | None = None) -> np.ndarray:
+        """Nodal strain of line k, shape (N, P + 1)."""
+        q = self.line_values(k, x)[..., 6:9]
+        return np.linalg.norm(q, axis=-1) - 1.0
+
+    def end_tension(self, k: int, which: int, x: np.ndarray | None = None) -> float:
+        """Tension magnitude T [N] at an end of line k (rate term from the last RHS)."""
+        val = self.end_values(k, which, x)
+        q = val[6:9]
+        eps = np.linalg.norm(q) - 1.0
+        law = self.lines[k].spec.law
+        epsdot = 0.0
+        if law.viscous:
+            qd = self.lines[k].end_weights[which] @ (
+                self.udot.x.array.reshape(-1, 9)[self.line_nodes[k]][0 if which == 0 else -1]
+            )[:, 6:9]
+            epsdot = float(q @ qd / np.linalg.norm(q))
+        return float(law.tension_np(eps, epsdot))
+
+    def tension_at(self, k: int, s: float, x: np.ndarray | None = None) -> float:
+        """Elastic tension [N] at unstretched coordinate s of line k."""
+        line, lm = self.lines[k], self.line_meshes[k]
+        e = min(int(s / line.h), lm.elements - 1)
+        xi = s / line.h - e
+        q = _lagrange(line.ref_nodes, xi) @ self.line_values(k, x)[e][:, 6:9]
+        return float(line.spec.law.tension_np(np.linalg.norm(q) - 1.0))
+
+    def stable_dt(self, cfl: float, x: np.ndarray | None = None) -> float:
+        """Largest step with CFL number λ Δt (2P + 1)/h ≤ ``cfl`` over all lines."""
+        dt = np.inf
+        for k, line in enumerate(self.lines):
+            kmax = line.spec.law.max_tangent_np(self.strain(k, x))
+            lam = np.sqrt(kmax / line.spec.gamma0)
+            dt = min(dt, cfl * line.h / (lam * (2 * self.degree + 1)))
+        return float(dt)
+
+    def locate_node(self, node: int) -> tuple[int, int]:
+        """(line, element) of a node index."""
+        for k, nodes in enumerate(self.line_nodes):
+            hit = np.argwhere(nodes == node)
+            if hit.size:
+                return k, int(hit[0, 0])
+        return -1, -1
+
+    def new_vector(self) -> PETSc.Vec:
+        """A PETSc vector of the system's size."""
+        return PETSc.Vec().createSeq(self.size, comm=PETSc.COMM_SELF)
+
+
+def _lagrange(nodes: np.ndarray, x: float) -> np.ndarray:
+    """Values at ``x`` of the Lagrange basis on ``nodes``."""
+    out = np.ones(len(nodes))
+    for j, xj in enumerate(nodes):
+        for m, xm in enumerate(nodes):
+            if m != j:
+                out[j] *= (x - xm) / (xj - xm)
+    return out
