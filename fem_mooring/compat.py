@@ -162,3 +162,10 @@ def original_cell_index(domain) -> np.ndarray:
 def facet_normal(domain):
     """The outward unit normal of a 1D mesh, as a UFL expression of length 1."""
     return ufl.FacetNormal(domain)
+
+
+def interpolate_expression(f, expr) -> None:
+    """Interpolate a UFL expression into the function ``f`` at its element's nodes."""
+    pts = f.function_space.element.interpolation_points
+    pts = pts() if callable(pts) else pts
+    f.interpolate(fem.Expression(expr, pts))

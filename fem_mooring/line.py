@@ -23,8 +23,9 @@ class EndSpec:
         position: position at t = 0 [m] (``fixed`` and ``motion``; also the static position).
         motion: callable t -> (position [m], velocity [m/s]) for ``motion``.
         force: constant end force [N] for ``force`` (zeros: a free end).
-        velocity_expr: optional UFL expression of the end velocity (manufactured solutions).
-        position_expr: optional UFL expression of the end position.
+        velocity_expr: optional callable (system, line) -> UFL expression of the end velocity
+            (manufactured solutions).
+        position_expr: the same for the end position.
     """
 
     kind: str
@@ -49,7 +50,8 @@ class LineSpec:
         density: material density ρ_c [kg/m^3] (buoyancy γ0/ρ_c per length).
         terms: distributed terms, name -> parameters (``gravity``, ``drag``, ...).
         start: end at s = 0.  end: end at s = L.
-        sources: optional manufactured source force density (UFL callable of the state).
+        source: optional callable (system, line) -> UFL force density [N/m] added to the
+            momentum equation (manufactured solutions).
     """
 
     name: str

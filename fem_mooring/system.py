@@ -70,13 +70,12 @@ class LineModel:
                 self.added_mass = AddedMass(**p)
             else:
                 self.terms.append(make_term(name, **p))
-        self.ends = [self._make_end(spec.start, dom), self._make_end(spec.end, dom)]
+        self.ends = [self._make_end(e, dom, system) for e in (spec.start, spec.end)]
 
-    @staticmethod
-    def _make_end(e: EndSpec, dom):
+    def _make_end(self, e: EndSpec, dom, system):
         if e.kind in ("fixed", "motion"):
             if e.velocity_expr is not None:
-                return Motion(e.position_expr, e.velocity_expr)
+                return Motion(e.position_expr(system, self), e.velocity_expr(system, self))
             pos = compat.constant(dom, np.asarray(e.position, float))
             vel = compat.constant(dom, np.zeros(3))
             motion = e.motion
@@ -182,7 +181,7 @@ class CableSystem:
         for term in line.terms:
             R_v += term.residual(st, pv, dx(k))
         if line.spec.source is not None:
-            R_v += Source(line.spec.source(st)).residual(st, pv, dx(k))
+            R_v += Source(line.spec.source(self, line)).residual(st, pv, dx(k))
         return R_r, R_q, R_v
 
     def line_mass(self, line: LineModel, u, udot, phi):
@@ -348,12 +347,20 @@ class CableSystem:
         return float(line.spec.law.tension_np(np.linalg.norm(q) - 1.0))
 
     def stable_dt(self, cfl: float, x: np.ndarray | None = None) -> float:
-        """Largest step with CFL number λ Δt (2P + 1)/h ≤ ``cfl`` over all lines."""
+        """Largest step with CFL number ``cfl`` over all lines.
+
+        Hyperbolic limit λ Δt (2P + 1)/h ≤ CFL on the current tangent wave speed λ, and, for
+        a visco-elastic law, the parabolic limit (ξ/γ0) Δt (2P + 1)²/h² ≤ CFL.
+        """
         dt = np.inf
+        p2 = 2 * self.degree + 1
         for k, line in enumerate(self.lines):
-            kmax = line.spec.law.max_tangent_np(self.strain(k, x))
+            law = line.spec.law
+            kmax = law.max_tangent_np(self.strain(k, x))
             lam = np.sqrt(kmax / line.spec.gamma0)
-            dt = min(dt, cfl * line.h / (lam * (2 * self.degree + 1)))
+            dt = min(dt, cfl * line.h / (lam * p2))
+            if law.viscous:
+                dt = min(dt, cfl * line.h**2 * line.spec.gamma0 / (law.damping * p2**2))
         return float(dt)
 
     def locate_node(self, node: int) -> tuple[int, int]:

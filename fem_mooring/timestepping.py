@@ -1,0 +1,233 @@
+"""PETSc ``TS`` time stepping of a :class:`fem_mooring.system.CableSystem`.
+
+Explicit types get the right-hand side u_t = M⁻¹ R(u) (no linear solve: the mass is
+diagonal per node); implicit types get F(t, u, u_t) = M(u) u_t − R(u) and its Jacobian
+∂F/∂u + a ∂F/∂u_t from ``ufl.derivative``.  PETSc options pass through unchanged
+(``-ts_type``, ``-ts_dt``, ``-ts_adapt_type``, ``-snes_*``, ``-ksp_*``): the scene gives the
+defaults, the options database overrides them.
+
+The default is the paper's explicit third-order SSP Runge–Kutta (PETSc ``ssp``/``rks3``
+with 4 stages) with Δt from the CFL condition λ Δt (2P + 1)/h = CFL on the current tangent
+wave speed λ, re-evaluated every step (the polynomial law stiffens with strain).
+"""
+
+from __future__ import annotations
+
+import time as _time
+from collections.abc import Callable
+
+import numpy as np
+from petsc4py import PETSc
+
+from . import compat
+from .errors import NumericalFailure
+
+EXPLICIT_TYPES = {"ssp", "rk", "euler"}
+
+
+def _set_default(opts: PETSc.Options, key: str, value, inserted: list) -> None:
+    """Set an option unless the user's options database already has it."""
+    if not opts.hasName(key):
+        opts.setValue(key, value)
+        inserted.append(key)
+
+
+class Integrator:
+    """Time integration of a cable system with PETSc TS.
+
+    Args:
+        system: the :class:`CableSystem` (or any object with the same ``rhs``/forms API).
+        ts_type: default TS type (``ssp``, ``rk``, ``bdf``, ``theta``, ``beuler``,
+            ``arkimex``, ...); ``-ts_type`` overrides it.
+        cfl: CFL number for the step-size control of fixed-step runs.
+        dt: a fixed step [s] instead of the CFL control (``-ts_dt`` also fixes it).
+        options: extra PETSc options, ``{"ts_ssp_nstages": 9, ...}`` (no leading dash).
+        prefix: PETSc options prefix.
+    """
+
+    def __init__(
+        self,
+        system,
+        *,
+        ts_type: str = "ssp",
+        cfl: float = 0.5,
+        dt: float | None = None,
+        options: dict | None = None,
+        prefix: str = "",
+    ):
+        self.system = system
+        self.cfl = float(cfl)
+        opts = PETSc.Options(prefix)
+        ins: list[str] = []
+        user_dt = opts.hasName("ts_dt")
+        defaults = {
+            "ts_type": ts_type, "ts_ssp_type": "rks3", "ts_ssp_nstages": 4,
+            "ts_rk_type": "3bs", "ts_adapt_type": "none", "ksp_type": "preonly", "pc_type": "lu",
+        }
+        defaults.update(options or {})
+        for k, v in defaults.items():
+            _set_default(opts, k, v, ins)
+        ts = PETSc.TS().create(comm=PETSc.COMM_SELF)
+        ts.setOptionsPrefix(prefix)
+        ts.setProblemType(PETSc.TS.ProblemType.NONLINEAR)
+        self.x = system.new_vector()
+        self.f = system.new_vector()
+        ts.setTimeStep(dt if dt is not None else 1e-3)
+        ts.setFromOptions()
+        self.adaptive = opts.getString("ts_adapt_type", "none") != "none"
+        self._scene_options = {k: opts.getString(k) for k in ins}
+        self._inserted = ins
+        self.ts_type = ts.getType()
+        self.dt_nominal = ts.getTimeStep()
+        self.fixed_dt = dt is not None or user_dt
+        self.explicit = self.ts_type in EXPLICIT_TYPES
+        if self.explicit:
+            ts.setRHSFunction(self._rhs, self.f)
+        else:
+            F, J = system.implicit_forms()
+            self._F, self._Jform = F, J
+            self.J = compat.create_matrix(J)
+            self._b = compat.create_vector(F)
+            ts.setIFunction(self._ifunction, self.f)
+            ts.setIJacobian(self._ijacobian, self.J, self.J)
+        ts.setExactFinalTime(PETSc.TS.ExactFinalTime.MATCHSTEP)
+        ts.setMaxSteps(10**9)
+        ts.setPreStep(self._prestep)
+        ts.setPostStep(self._poststep)
+        if not self.explicit:
+            ts.getSNES().setFromOptions()
+            ts.getSNES().getKSP().setFromOptions()
+            ts.getSNES().getKSP().getPC().setFromOptions()
+        for k in ins:  # scene defaults must not leak into the next integrator
+            opts.delValue(k)
+        self.ts = ts
+        self.rhs_calls = 0
+        self.rhs_time = 0.0
+        self.step_count = 0
+        self._target = np.inf
+        self.failure: NumericalFailure | None = None
+
+    # -- callbacks --------------------------------------------------------------------
+    def _rhs(self, ts, t, X, F):
+        t0 = _time.perf_counter()
+        self.system.rhs(t, X.getArray(readonly=True), F.getArray())
+        self.rhs_calls += 1
+        self.rhs_time += _time.perf_counter() - t0
+
+    def _ifunction(self, ts, t, X, Xdot, F):
+        s = self.system
+        s.update_time(t)
+        s.u.x.array[:] = X.getArray(readonly=True)
+        s.udot.x.array[:] = Xdot.getArray(readonly=True)
+        compat.assemble_vector(self._b, self._F)
+        F.getArray()[:] = self._b.getArray()
+        self.rhs_calls += 1
+
+    def _ijacobian(self, ts, t, X, Xdot, a, J, P):
+        s = self.system
+        s.update_time(t)
+        s.u.x.array[:] = X.getArray(readonly=True)
+        s.udot.x.array[:] = Xdot.getArray(readonly=True)
+        s.shift.value = a
+        compat.assemble_matrix(P, self._Jform)
+        if J != P:
+            J.assemble()
+
+    def _prestep(self, ts):
+        if self.adaptive:
+            return
+        t = ts.getTime()
+        if self.fixed_dt:
+            dt = self.dt_nominal
+        else:
+            dt = self.system.stable_dt(self.cfl, self.x.getArray(readonly=True))
+        if t + dt > self._target - 1e-12 * max(1.0, abs(self._target)):
+            dt = max(self._target - t, 1e-300)
+        ts.setTimeStep(dt)
+
+    def _poststep(self, ts):
+        self.step_count += 1
+        x = ts.getSolution().getArray(readonly=True)
+        if not np.all(np.isfinite(x)):
+            self.failure = self.diagnose(ts.getTime(), ts.getTimeStep(), x)
+            ts.setConvergedReason(PETSc.TS.ConvergedReason.DIVERGED_STEP_REJECTED)
+
+    # -- driver -----------------------------------------------------------------------
+    def diagnose(self, t: float, dt: float, x: np.ndarray) -> NumericalFailure:
+        """Name the time, line, element and likely cause of a non-finite state."""
+        s = self.system
+        bad = np.flatnonzero(~np.isfinite(x.reshape(-1, 9)).all(axis=1))
+        line, elem = s.locate_node(int(bad[0])) if bad.size else (-1, -1)
+        name = s.lines[line].spec.name if line >= 0 else "?"
+        cfl = None
+        try:
+            cfl = self.cfl * dt / s.stable_dt(self.cfl, self._last_good)
+        except Exception:  # noqa: BLE001 - diagnosis must not fail
+            pass
+        slack = None
+        try:
+            slack = float(np.min(s.strain(line, self._last_good))) if line >= 0 else None
+        except Exception:  # noqa: BLE001
+            pass
+        cause = []
+        if cfl is not None and cfl > 1.0:
+            cause.append(f"CFL number {cfl:.2f} above the explicit limit")
+        elif cfl is not None:
+            cause.append(f"CFL number {cfl:.2f}")
+        if slack is not None and slack <= 0:
+            cause.append(f"line slack (min strain {slack:.2e}) before failure")
+        return NumericalFailure(
+            f"non-finite state at t = {t:.6g} s, line {name!r}, element {elem}"
+            + (": " + "; ".join(cause) if cause else ""),
+            time=t, line=name, element=elem,
+        )
+
+    def run(
+        self,
+        x0: np.ndarray,
+        t0: float,
+        output_times,
+        callback: Callable[[float, np.ndarray], None] | None = None,
+    ) -> np.ndarray:
+        """Integrate from ``t0`` through every time in ``output_times``.
+
+        ``callback(t, x)`` is called at ``t0`` and at every output time.  A non-finite state
+        or a diverged TS raises :class:`NumericalFailure` after the outputs already written.
+        """
+        ts, x = self.ts, self.x
+        x.getArray()[:] = x0
+        self._last_good = np.array(x0, copy=True)
+        ts.setTime(t0)
+        ts.setStepNumber(0)
+        if callback:
+            callback(t0, x.getArray(readonly=True))
+        for tk in output_times:
+            if tk <= ts.getTime() + 1e-12:
+                continue
+            self._target = float(tk)
+            ts.setMaxTime(tk)
+            ts.setConvergedReason(PETSc.TS.ConvergedReason.ITERATING)
+            try:
+                ts.solve(x)
+            except PETSc.Error as exc:
+                raise NumericalFailure(
+                    f"TS failed at t = {ts.getTime():.6g} s ({exc}); try a smaller step "
+                    "or another integrator", time=ts.getTime()
+                ) from None
+            if self.failure is not None:
+                raise self.failure
+            reason = ts.getConvergedReason()
+            if reason < 0:
+                raise NumericalFailure(
+                    f"TS diverged at t = {ts.getTime():.6g} s (reason {reason}); "
+                    "a nonlinear solve failed or the step was rejected", time=ts.getTime()
+                )
+            self._last_good[:] = x.getArray(readonly=True)
+            if callback:
+                callback(ts.getTime(), x.getArray(readonly=True))
+        return x.getArray(readonly=True).copy()
+
+    @property
+    def steps(self) -> int:
+        """Steps taken so far."""
+        return self.step_count
