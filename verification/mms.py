@@ -292,3 +292,17 @@ def temporal_study(
             if progress:
                 progress(rec)
     return add_rates(out, key="dt")
+
+
+def format_table(records: list[dict], key: str = "elements") -> str:
+    """Plain-text table of errors and observed orders."""
+    col = "N" if key == "elements" else "dt"
+    lines = [f"{'case':40s} {'P':>2s} {col:>8s} {'error_r':>10s} {'rate_r':>6s} "
+             f"{'error_v':>10s} {'rate_v':>6s}"]
+    for r in records:
+        rr = "" if r.get("rate_r") is None else f"{r['rate_r']:.2f}"
+        rv = "" if r.get("rate_v") is None else f"{r['rate_v']:.2f}"
+        kv = f"{r['elements']:d}" if key == "elements" else f"{r['dt']:.2e}"
+        lines.append(f"{r['case']:40s} {r['degree']:2d} {kv:>8s} {r['error_r']:10.3e} "
+                     f"{rr:>6s} {r['error_v']:10.3e} {rv:>6s}")
+    return "\n".join(lines)

@@ -1,0 +1,151 @@
+"""The ``fem-mooring`` command.
+
+    fem-mooring run SCENE.toml [--set key=value ...] --out DIR [PETSc options]
+    fem-mooring verify mms [--degrees 1,2,3] [--elements 2,4,8,16] [--cases a,b]
+                           [--temporal] [--json PATH]
+    fem-mooring bench cable [--quick] [--json PATH]
+
+PETSc options (single dash: ``-ts_type bdf -ts_dt 0.01 -snes_monitor``) pass through to
+PETSc unchanged.  Exit codes: 0 success, 2 bad input (one line naming the field),
+3 numerical failure (results written so far are kept).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from .errors import NumericalFailure, SceneError
+
+
+def _split_petsc(argv: list[str]) -> tuple[list[str], list[str]]:
+    """Separate PETSc's single-dash options (and their values) from ours."""
+    ours, petsc = [], []
+    i = 0
+    while i < len(argv):
+        a = argv[i]
+        if a.startswith("-") and not a.startswith("--") and len(a) > 1 and not _number(a):
+            petsc.append(a)
+            if i + 1 < len(argv) and (not argv[i + 1].startswith("-") or _number(argv[i + 1])):
+                petsc.append(argv[i + 1])
+                i += 1
+        else:
+            ours.append(a)
+        i += 1
+    return ours, petsc
+
+
+def _number(s: str) -> bool:
+    try:
+        float(s)
+        return True
+    except ValueError:
+        return False
+
+
+def _ints(text: str) -> list[int]:
+    try:
+        return [int(v) for v in text.split(",") if v]
+    except ValueError:
+        raise SceneError("--degrees/--elements", f"expected integers like 1,2,3, got {text!r}")
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="fem-mooring", description=__doc__.split("\n\n")[0])
+    sub = p.add_subparsers(dest="cmd", required=True)
+    r = sub.add_parser("run", help="run a scene")
+    r.add_argument("scene", type=Path)
+    r.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    r.add_argument("--out", type=Path, required=True)
+    r.add_argument("--window", type=float, default=None,
+                   help="summary statistics over the last WINDOW seconds [s]")
+    v = sub.add_parser("verify", help="verification studies")
+    vs = v.add_subparsers(dest="study", required=True)
+    m = vs.add_parser("mms", help="manufactured-solution convergence study")
+    m.add_argument("--degrees", default="1,2,3,4,5,6")
+    m.add_argument("--elements", default="2,4,8,16,32")
+    m.add_argument("--cases", default="")
+    m.add_argument("--temporal", action="store_true", help="also the time-order study")
+    m.add_argument("--json", type=Path, default=None)
+    b = sub.add_parser("bench", help="benchmarks")
+    bs = b.add_subparsers(dest="bench", required=True)
+    c = bs.add_parser("cable", help="Line 2 alone, cyclic fairlead, 50 s")
+    c.add_argument("--quick", action="store_true")
+    c.add_argument("--json", type=Path, default=None)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point; returns the exit code."""
+    argv = sys.argv[1:] if argv is None else argv
+    ours, petsc = _split_petsc(argv)
+    args = _parser().parse_args(ours)
+    try:
+        from . import petsc_options
+
+        petsc_options.insert(petsc)
+        if args.cmd == "run":
+            return _run(args)
+        if args.cmd == "verify":
+            return _verify(args)
+        if args.cmd == "bench":
+            return _bench(args)
+    except SceneError as exc:
+        print(f"fem-mooring: error: {exc}", file=sys.stderr)
+        return 2
+    except ValueError as exc:
+        print(f"fem-mooring: error: {exc}", file=sys.stderr)
+        return 2
+    except NumericalFailure as exc:
+        print(f"fem-mooring: numerical failure: {exc}", file=sys.stderr)
+        return 3
+    return 1
+
+
+def _run(args) -> int:
+    from . import scene as scene_mod
+    from .runner import run_scene
+
+    sc = scene_mod.load(args.scene, args.set)
+    text = args.scene.read_text()
+    if args.set:
+        text += "\n# overrides: " + " ".join(args.set) + "\n"
+    summary = run_scene(sc, args.out, text, window=args.window)
+    print(json.dumps(summary, indent=2, sort_keys=True))
+    print(f"results in {args.out}/ (results.h5, summary.json, tensions.png, vtk/)")
+    return 0
+
+
+def _verify(args) -> int:
+    from verification import mms
+
+    cases = [c for c in args.cases.split(",") if c] or list(mms.CASES)
+    for c in cases:
+        if c not in mms.CASES:
+            raise SceneError("--cases", f"unknown case {c!r}; allowed: {', '.join(mms.CASES)}")
+
+    records = mms.spatial_study(cases, _ints(args.degrees), _ints(args.elements))
+    print(mms.format_table(records))
+    if args.temporal:
+        trec = mms.temporal_study()
+        print(mms.format_table(trec, key="dt"))
+        records = records + trec
+    if args.json:
+        from .output import write_json
+
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        write_json(args.json, records)
+    return 0
+
+
+def _bench(args) -> int:
+    from verification import bench_cable
+
+    argv = (["--quick"] if args.quick else []) + (["--json", str(args.json)] if args.json else [])
+    return bench_cable.main(argv) or 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,150 @@
+"""Result files of a run: ``results.h5``, ``summary.json`` and figures.
+
+Every file is written under a temporary name and renamed into place, so a reader sees
+either the previous complete file or the new complete one, never a torn one.  A run that
+fails numerically still writes what it computed, with ``complete = false`` and the
+diagnosis.  The layout is documented in ``docs/output.md``.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tomllib  # noqa: F401  (documents that scenes are TOML)
+from pathlib import Path
+
+import numpy as np
+
+
+def _atomic(path: Path, write) -> None:
+    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
+    write(tmp)
+    os.replace(tmp, path)
+
+
+class Recorder:
+    """Collects time series at output times.
+
+    Attributes:
+        times: output times [s].  tension: per line, (n_t, 2) end tensions [N] at s = 0, L.
+        positions, velocities, strain: per line, nodal values at output times.
+    """
+
+    def __init__(self, system):
+        self.system = system
+        self.times: list[float] = []
+        n = len(system.lines)
+        self.tension = [[] for _ in range(n)]
+        self.positions = [[] for _ in range(n)]
+        self.velocities = [[] for _ in range(n)]
+        self.strain = [[] for _ in range(n)]
+
+    def __call__(self, t: float, x: np.ndarray) -> None:
+        s = self.system
+        self.times.append(float(t))
+        for k in range(len(s.lines)):
+            vals = s.line_values(k, x)
+            self.tension[k].append([s.end_tension(k, 0, x), s.end_tension(k, 1, x)])
+            self.positions[k].append(vals[..., 0:3].reshape(-1, 3).copy())
+            self.velocities[k].append(vals[..., 3:6].reshape(-1, 3).copy())
+            self.strain[k].append(s.strain(k, x).ravel().copy())
+
+
+def write_h5(path: Path, rec: Recorder, scene_text: str, meta: dict) -> None:
+    """Write ``results.h5`` atomically."""
+    import h5py
+
+    s = rec.system
+
+    def write(tmp):
+        with h5py.File(tmp, "w") as f:
+            f.attrs["scene_toml"] = scene_text
+            for k, v in meta.items():
+                f.attrs[k] = v if v is not None else ""
+            d = f.create_dataset("time", data=np.asarray(rec.times))
+            d.attrs["units"] = "s"
+            for k, line in enumerate(s.lines):
+                g = f.create_group(f"lines/{line.spec.name}")
+                g.attrs["length"] = line.spec.length
+                g.create_dataset("s", data=line.s_nodes.ravel()).attrs["units"] = "m"
+                for name, data, unit in (
+                    ("tension_ends", rec.tension[k], "N"),
+                    ("position", rec.positions[k], "m"),
+                    ("velocity", rec.velocities[k], "m/s"),
+                    ("strain", rec.strain[k], "-"),
+                ):
+                    ds = g.create_dataset(name, data=np.asarray(data), compression="gzip")
+                    ds.attrs["units"] = unit
+
+    _atomic(path, write)
+
+
+def write_json(path: Path, data: dict) -> None:
+    """Write a JSON file atomically."""
+
+    def write(tmp):
+        tmp.write_text(json.dumps(data, indent=2, sort_keys=True, default=_jsonable) + "\n")
+
+    _atomic(path, write)
+
+
+def _jsonable(o):
+    if isinstance(o, np.generic):
+        return o.item()
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    raise TypeError(type(o).__name__)
+
+
+def plot(path: Path, rec: Recorder) -> None:
+    """Figure of the end tensions over time and the line shapes at a few times."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    s = rec.system
+    t = np.asarray(rec.times)
+    fig, ax = plt.subplots(1, 2, figsize=(11, 4))
+    for k, line in enumerate(s.lines):
+        T = np.asarray(rec.tension[k])
+        ax[0].plot(t, T[:, 1] / 1e3, label=f"{line.spec.name}, s = L")
+        ax[0].plot(t, T[:, 0] / 1e3, "--", label=f"{line.spec.name}, s = 0")
+        for j in np.linspace(0, len(t) - 1, min(4, len(t))).astype(int):
+            p = rec.positions[k][j]
+            ax[1].plot(p[:, 0], p[:, 2], lw=1, label=f"t = {t[j]:.1f} s" if k == 0 else None)
+    ax[0].set(xlabel="t [s]", ylabel="tension [kN]", title="end tensions")
+    ax[0].legend(fontsize=7)
+    ax[1].set(xlabel="x [m]", ylabel="z [m]", title="line shapes")
+    ax[1].legend(fontsize=7)
+    fig.tight_layout()
+
+    def write(tmp):
+        fig.savefig(tmp, dpi=110, format="png")
+
+    _atomic(path, write)
+    plt.close(fig)
+
+
+def write_vtk(path: Path, rec: Recorder) -> None:
+    """Line shapes at every output time as one legacy-VTK polyline file per time."""
+    s = rec.system
+    path.mkdir(parents=True, exist_ok=True)
+    for j, t in enumerate(rec.times):
+        pts = [rec.positions[k][j] for k in range(len(s.lines))]
+        lines = []
+        off = 0
+        for p in pts:
+            lines.append(list(range(off, off + len(p))))
+            off += len(p)
+        allp = np.vstack(pts)
+        text = ["# vtk DataFile Version 3.0", f"fem_mooring t={t:.6g}", "ASCII",
+                "DATASET POLYDATA", f"POINTS {len(allp)} double"]
+        text += [f"{a:.9g} {b:.9g} {c:.9g}" for a, b, c in allp]
+        text.append(f"LINES {len(lines)} {sum(len(ln) + 1 for ln in lines)}")
+        text += [" ".join(map(str, [len(ln), *ln])) for ln in lines]
+        eps = np.concatenate([rec.strain[k][j] for k in range(len(s.lines))])
+        text += [f"POINT_DATA {len(allp)}", "SCALARS strain double 1", "LOOKUP_TABLE default"]
+        text += [f"{e:.9g}" for e in eps]
+        f = path / f"cables_{j:05d}.vtk"
+        _atomic(f, lambda tmp, body="\n".join(text) + "\n": tmp.write_text(body))

@@ -1,0 +1,425 @@
+"""Scene files: TOML in, typed and validated objects out.
+
+A scene lists its lines, their materials, the physics (terms) each line carries, the ends,
+the discretisation and the time stepping.  Every field is checked once here; a bad value
+raises :class:`fem_mooring.errors.SceneError` naming the field and the allowed range.
+Paths inside a scene are resolved relative to the scene file, never the working directory.
+See ``docs/scenes.md`` for the format and ``cases/`` for examples.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .ends import circle_motion, fixed_motion
+from .errors import SceneError
+from .fluid import Fluid
+from .laws import LAW_NAMES, Law, make_law
+from .line import EndSpec, LineSpec
+from .terms import TERM_PARAMS, TERMS
+
+REQUIRED = object()
+MAX_DEGREE = 10
+
+
+# ----------------------------------------------------------------- typed objects ------
+@dataclass(frozen=True)
+class EnvironmentSpec:
+    """Water, gravity and seabed.
+
+    Attributes:
+        depth: water depth [m] (seabed at z = −depth).  rho: water density [kg/m^3].
+        g: gravity [m/s^2].  current: uniform current [m/s].
+        seabed: seabed contact parameters (stiffness [Pa/m], damping [Pa s/m],
+            friction [-], velocity_scale [m/s]).
+    """
+
+    depth: float = 90.0
+    rho: float = 1025.0
+    g: float = 9.81
+    current: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    seabed: dict = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class MaterialSpec:
+    """A cable material (paper Table 1).
+
+    Attributes:
+        law: the constitutive law.  gamma0: mass per unstretched length [kg/m].
+        diameter: hydrodynamic diameter [m].  density: material density [kg/m^3].
+        cmn: normal added-mass coefficient [-].  cdn, cdt: normal/tangential drag [-].
+    """
+
+    law: Law
+    gamma0: float
+    diameter: float
+    density: float
+    cmn: float = 1.0
+    cdn: float = 1.0
+    cdt: float = 0.1
+
+
+@dataclass(frozen=True)
+class TimeSpec:
+    """Time stepping.
+
+    Attributes:
+        t_end: end time [s].  output_dt: output interval [s].  cfl: CFL number [-].
+        ts_type: PETSc TS type.  dt: fixed step [s] (None: CFL control).
+        petsc: extra PETSc options (keys without the leading dash).
+    """
+
+    t_end: float
+    output_dt: float
+    cfl: float = 0.5
+    ts_type: str = "ssp"
+    dt: float | None = None
+    petsc: dict = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Scene:
+    """A validated scene.
+
+    Attributes:
+        name: label.  environment, lines, degree, quadrature_degree, time, statics.
+        raw: the scene as a plain dictionary (after ``--set`` overrides), for metadata.
+    """
+
+    name: str
+    environment: EnvironmentSpec
+    lines: list[LineSpec]
+    degree: int
+    time: TimeSpec
+    statics: bool
+    quadrature_degree: int | None
+    raw: dict
+
+    def fluid(self) -> Fluid:
+        """The fluid seen by the lines."""
+        return Fluid(density=self.environment.rho, current=self.environment.current)
+
+
+# ---------------------------------------------------------------- validation ----------
+def _table(d: Any, path: str) -> dict:
+    if not isinstance(d, dict):
+        raise SceneError(path, f"expected a table, got {type(d).__name__}")
+    return d
+
+
+def _keys(d: dict, path: str, allowed) -> None:
+    for k in d:
+        if k not in allowed:
+            raise SceneError(
+                f"{path}.{k}" if path else k,
+                f"unknown key; allowed: {', '.join(sorted(allowed))}",
+            )
+
+
+def _num(d, key, path, lo=-math.inf, hi=math.inf, default=REQUIRED, *, integer=False,
+         lo_open=False):
+    p = f"{path}.{key}" if path else key
+    if key not in d:
+        if default is REQUIRED:
+            raise SceneError(p, "missing (required)")
+        return default
+    v = d[key]
+    if isinstance(v, bool) or not isinstance(v, int | float):
+        raise SceneError(p, f"expected a number, got {v!r}")
+    if integer and not isinstance(v, int):
+        raise SceneError(p, f"expected an integer, got {v!r}")
+    if not math.isfinite(v):
+        raise SceneError(p, f"must be finite, got {v!r}")
+    bad = v <= lo if lo_open else v < lo
+    if bad or v > hi:
+        lb = "(" if lo_open else "["
+        raise SceneError(p, f"{v!r} out of range {lb}{lo:g}, {hi:g}]")
+    return int(v) if integer else float(v)
+
+
+def _str(d, key, path, allowed=None, default=REQUIRED):
+    p = f"{path}.{key}" if path else key
+    if key not in d:
+        if default is REQUIRED:
+            raise SceneError(p, "missing (required)")
+        return default
+    v = d[key]
+    if not isinstance(v, str):
+        raise SceneError(p, f"expected a string, got {v!r}")
+    if allowed is not None and v not in allowed:
+        raise SceneError(p, f"{v!r} not allowed; allowed: {', '.join(allowed)}")
+    return v
+
+
+def _vec3(d, key, path, default=REQUIRED):
+    p = f"{path}.{key}" if path else key
+    if key not in d:
+        if default is REQUIRED:
+            raise SceneError(p, "missing (required)")
+        return default
+    v = d[key]
+    if not isinstance(v, list) or len(v) != 3:
+        raise SceneError(p, f"expected a list of 3 numbers [m], got {v!r}")
+    for i, c in enumerate(v):
+        if isinstance(c, bool) or not isinstance(c, int | float) or not math.isfinite(c):
+            raise SceneError(f"{p}[{i}]", f"expected a finite number, got {c!r}")
+    return tuple(float(c) for c in v)
+
+
+def _environment(d: dict) -> EnvironmentSpec:
+    d = _table(d, "environment")
+    _keys(d, "environment", {"depth", "rho", "g", "current", "seabed"})
+    sb = _table(d.get("seabed", {}), "environment.seabed")
+    _keys(sb, "environment.seabed", TERM_PARAMS["seabed"])
+    seabed = {
+        k: _num(sb, k, "environment.seabed", lo, hi, default)
+        for k, (default, lo, hi) in TERM_PARAMS["seabed"].items()
+    }
+    return EnvironmentSpec(
+        depth=_num(d, "depth", "environment", 0.0, 1.2e4, 90.0, lo_open=True),
+        rho=_num(d, "rho", "environment", 0.0, 2000.0, 1025.0, lo_open=True),
+        g=_num(d, "g", "environment", 0.0, 100.0, 9.81),
+        current=_vec3(d, "current", "environment", (0.0, 0.0, 0.0)),
+        seabed=seabed,
+    )
+
+
+def _material(d: dict, path: str) -> MaterialSpec:
+    d = _table(d, path)
+    _keys(d, path, {"law", "EA", "coefficients", "damping", "gamma0", "diameter", "density",
+                    "cmn", "cdn", "cdt"})
+    law = _str(d, "law", path, LAW_NAMES)
+    damping = _num(d, "damping", path, 0.0, 1e12, 0.0)
+    if law in ("linear", "viscoelastic"):
+        if "coefficients" in d:
+            raise SceneError(f"{path}.coefficients", f"not used by law {law!r}; give EA")
+        EA = _num(d, "EA", path, 0.0, 1e13, lo_open=True)
+        if law == "linear" and damping:
+            raise SceneError(f"{path}.damping", "law 'linear' has no damping; use 'viscoelastic'")
+        lawobj = make_law(law, EA=EA, damping=damping)
+    else:
+        if "EA" in d:
+            raise SceneError(f"{path}.EA", "not used by law 'polynomial'; give coefficients")
+        c = d.get("coefficients")
+        if not isinstance(c, list) or not 1 <= len(c) <= 9:
+            raise SceneError(f"{path}.coefficients", "expected a list of 1 to 9 numbers [N]")
+        coeffs = []
+        for i, v in enumerate(c):
+            if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
+                raise SceneError(f"{path}.coefficients[{i}]", f"expected a number, got {v!r}")
+            coeffs.append(float(v))
+        if coeffs[0] <= 0:
+            raise SceneError(f"{path}.coefficients[0]", "C_1 (small-strain EA) must be > 0")
+        lawobj = make_law("polynomial", coefficients=coeffs, damping=damping)
+        eps = np.linspace(0.0, 0.1, 201)
+        if np.any(lawobj.tangent(eps) <= 0.0):
+            raise SceneError(f"{path}.coefficients", "T(ε) must increase on ε ∈ [0, 0.1]")
+    gamma0 = _num(d, "gamma0", path, 0.0, 1e5, lo_open=True)
+    diameter = _num(d, "diameter", path, 0.0, 10.0, lo_open=True)
+    density = _num(d, "density", path, 0.0, 1e5, gamma0 / (math.pi * diameter**2 / 4.0),
+                   lo_open=True)
+    return MaterialSpec(
+        law=lawobj, gamma0=gamma0, diameter=diameter, density=density,
+        cmn=_num(d, "cmn", path, 0.0, 10.0, 1.0), cdn=_num(d, "cdn", path, 0.0, 10.0, 1.0),
+        cdt=_num(d, "cdt", path, 0.0, 10.0, 0.1),
+    )
+
+
+END_KINDS = ("fixed", "circle", "free")
+
+
+def _end(d: Any, path: str) -> EndSpec:
+    d = _table(d, path)
+    kind = _str(d, "type", path, END_KINDS)
+    if kind == "fixed":
+        _keys(d, path, {"type", "position"})
+        pos = np.array(_vec3(d, "position", path))
+        return EndSpec("fixed", position=pos, motion=fixed_motion(pos))
+    if kind == "circle":
+        _keys(d, path, {"type", "center", "amplitude", "period", "ramp_periods", "phase"})
+        c = np.array(_vec3(d, "center", path))
+        amp = _num(d, "amplitude", path, 0.0, 100.0)
+        period = _num(d, "period", path, 0.0, 1e4, lo_open=True)
+        ramp = _num(d, "ramp_periods", path, 0.0, 100.0, 2.0)
+        phase = _num(d, "phase", path, -10.0, 10.0, 0.0)
+        return EndSpec("motion", position=c, motion=circle_motion(c, amp, period, ramp, phase))
+    _keys(d, path, {"type", "position"})
+    return EndSpec("free", position=np.array(_vec3(d, "position", path)), force=np.zeros(3))
+
+
+def _line(d: Any, k: int, materials: dict, env: EnvironmentSpec) -> LineSpec:
+    path = f"lines[{k}]"
+    d = _table(d, path)
+    _keys(d, path, {"name", "material", "length", "elements", "terms", "start", "end"})
+    name = _str(d, "name", path, default=f"line{k + 1}")
+    mat_name = _str(d, "material", path, allowed=sorted(materials) or ["<none defined>"])
+    m = materials[mat_name]
+    length = _num(d, "length", path, 0.0, 1e5, lo_open=True)
+    elements = _num(d, "elements", path, 1, 10000, integer=True)
+    terms = d.get("terms", ["tension"])
+    if not isinstance(terms, list) or not all(isinstance(t, str) for t in terms):
+        raise SceneError(f"{path}.terms", f"expected a list of names from {', '.join(TERMS)}")
+    for t in terms:
+        if t not in TERMS:
+            raise SceneError(f"{path}.terms", f"unknown term {t!r}; allowed: {', '.join(TERMS)}")
+    if "tension" not in terms:
+        raise SceneError(f"{path}.terms", "a line needs 'tension'")
+    params = {
+        "gravity": {},
+        "added_mass": {"cmn": m.cmn},
+        "drag": {"cdn": m.cdn, "cdt": m.cdt},
+        "froude_krylov": {"cmn": m.cmn},
+        "seabed": dict(env.seabed),
+    }
+    term_specs = {t: params[t] for t in terms if t != "tension"}
+    for key in ("start", "end"):
+        if key not in d:
+            raise SceneError(f"{path}.{key}", "missing (required)")
+    start, end = _end(d["start"], f"{path}.start"), _end(d["end"], f"{path}.end")
+    if start.kind == "free" and end.kind == "free":
+        raise SceneError(f"{path}.end", "at least one end must be fixed or moving")
+    gap = float(np.linalg.norm(np.asarray(end.position) - np.asarray(start.position)))
+    if gap < 1e-9 * max(length, 1.0):
+        raise SceneError(f"{path}.end", "coincides with the start: the ends must differ")
+    for e, where in ((start, "start"), (end, "end")):
+        z = float(np.asarray(e.position)[2])
+        if z < -env.depth - 1e-9:
+            raise SceneError(f"{path}.{where}", f"z = {z:g} m is below the seabed (−{env.depth:g})")
+    return LineSpec(
+        name=name, length=length, elements=elements, law=m.law, gamma0=m.gamma0,
+        diameter=m.diameter, density=m.density, terms=term_specs, start=start, end=end,
+    )
+
+
+def _time(d: Any) -> TimeSpec:
+    d = _table(d, "time")
+    _keys(d, "time", {"t_end", "output_dt", "cfl", "ts_type", "dt", "petsc"})
+    t_end = _num(d, "t_end", "time", 0.0, 1e7, lo_open=True)
+    petsc = _table(d.get("petsc", {}), "time.petsc")
+    for k, v in petsc.items():
+        if not isinstance(v, str | int | float) or isinstance(v, bool):
+            raise SceneError(f"time.petsc.{k}", f"expected a string or number, got {v!r}")
+    dt = _num(d, "dt", "time", 0.0, t_end, None, lo_open=True)
+    return TimeSpec(
+        t_end=t_end,
+        output_dt=_num(d, "output_dt", "time", 0.0, t_end, min(0.05, t_end), lo_open=True),
+        cfl=_num(d, "cfl", "time", 0.0, 100.0, 0.5, lo_open=True),
+        ts_type=_str(d, "ts_type", "time", default="ssp"),
+        dt=dt,
+        petsc={k: str(v) for k, v in petsc.items()},
+    )
+
+
+def parse(data: dict) -> Scene:
+    """Validate a scene dictionary (as read from TOML)."""
+    data = _table(data, "scene file")
+    _keys(data, "", {"name", "description", "environment", "materials", "lines",
+                     "discretisation", "time", "statics"})
+    env = _environment(data.get("environment", {}))
+    mats_raw = _table(data.get("materials", {}), "materials")
+    materials = {k: _material(v, f"materials.{k}") for k, v in mats_raw.items()}
+    lines_raw = data.get("lines")
+    if not isinstance(lines_raw, list) or not lines_raw:
+        raise SceneError("lines", "expected a non-empty array of tables [[lines]]")
+    lines = [_line(d, k, materials, env) for k, d in enumerate(lines_raw)]
+    names = [ln.name for ln in lines]
+    if len(set(names)) != len(names):
+        raise SceneError("lines", f"line names must be unique, got {names}")
+    disc = _table(data.get("discretisation", {}), "discretisation")
+    _keys(disc, "discretisation", {"degree", "quadrature_degree"})
+    degree = _num(disc, "degree", "discretisation", 1, MAX_DEGREE, 4, integer=True)
+    qd = _num(disc, "quadrature_degree", "discretisation", 1, 40, None, integer=True)
+    if "time" not in data:
+        raise SceneError("time", "missing (required)")
+    st = data.get("statics", {"enabled": True})
+    st = _table(st, "statics")
+    _keys(st, "statics", {"enabled"})
+    enabled = st.get("enabled", True)
+    if not isinstance(enabled, bool):
+        raise SceneError("statics.enabled", f"expected true or false, got {enabled!r}")
+    if enabled:
+        for ln in lines:
+            ends = (ln.start, ln.end)
+            if all(e.kind != "free" for e in ends):
+                span = np.linalg.norm(np.asarray(ln.end.position) - np.asarray(ln.start.position))
+                if span > 1.1 * ln.length:
+                    raise SceneError(
+                        f"lines[{names.index(ln.name)}].length",
+                        f"{ln.length:g} m cannot span its ends {span:g} m apart in a static "
+                        "solve (strain above 10 %)",
+                    )
+    return Scene(
+        name=_str(data, "name", "", default="scene"), environment=env, lines=lines,
+        degree=degree, time=_time(data["time"]), statics=enabled, quadrature_degree=qd,
+        raw=data,
+    )
+
+
+def apply_overrides(data: dict, sets: list[str]) -> dict:
+    """Apply ``key=value`` overrides (``time.t_end=10``, ``lines.0.end.period=4``).
+
+    List items are addressed by index or by ``name``; values are parsed as TOML values
+    (numbers, strings, booleans, arrays), falling back to a bare string.
+    """
+    out = copy.deepcopy(data)
+    for item in sets:
+        if "=" not in item:
+            raise SceneError(item, "override must look like key=value")
+        key, text = item.split("=", 1)
+        try:
+            value = tomllib.loads(f"v = {text}")["v"]
+        except tomllib.TOMLDecodeError:
+            value = text
+        parts = key.strip().split(".")
+        node = out
+        for i, p in enumerate(parts[:-1]):
+            where = ".".join(parts[: i + 1])
+            if isinstance(node, list):
+                node = _list_item(node, p, where)
+            elif isinstance(node, dict):
+                if p not in node:
+                    node[p] = {}
+                node = node[p]
+            else:
+                raise SceneError(where, "is not a table")
+        last = parts[-1]
+        if isinstance(node, list):
+            raise SceneError(key, "cannot replace a whole list item")
+        if not isinstance(node, dict):
+            raise SceneError(key, "parent is not a table")
+        node[last] = value
+    return out
+
+
+def _list_item(node: list, p: str, where: str):
+    if p.isdigit():
+        i = int(p)
+        if i >= len(node):
+            raise SceneError(where, f"index {i} out of range (0..{len(node) - 1})")
+        return node[i]
+    for item in node:
+        if isinstance(item, dict) and item.get("name") == p:
+            return item
+    raise SceneError(where, "no item with that name")
+
+
+def load(path: str | Path, sets: list[str] | None = None) -> Scene:
+    """Read, override and validate a TOML scene file."""
+    p = Path(path)
+    try:
+        text = p.read_text()
+    except OSError as exc:
+        raise SceneError(str(p), f"cannot read scene file ({exc.strerror})") from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise SceneError(str(p), f"malformed TOML: {exc}") from None
+    return parse(apply_overrides(data, sets or []))

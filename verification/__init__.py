@@ -1,0 +1,1 @@
+"""Verification studies and benchmarks of fem_mooring (MMS, analytic checks, benches)."""
