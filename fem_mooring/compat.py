@@ -4,12 +4,12 @@ The project runs on DOLFINx 0.5.2 (Debian 12) and on 0.9/0.10 (Debian 13).  Code
 elsewhere calls only the functions here for element creation, mesh creation, mesh
 tags, forms, PETSc vectors and assembly.
 
-Known FFCx 0.5 trap: compiling the Jacobian of 1D facet integrals can fail with
+Known FFCx 0.5 trap: compiling the Jacobian of some 1D facet integrals fails with
 ``AttributeError: 'LiteralFloat' object has no attribute 'args'`` (raised in
-``ffcx.codegeneration.C.cnodes.float_product``).  It is triggered by facet integrands in
-which a floating literal multiplies a restricted expression; :func:`facet_normal`
-avoids the literal ``n('+')`` factors that trigger it by providing the 1D normal as a
-piecewise-constant coefficient on 0.5.x only (see ``docs/theory.md``).
+``ffcx.codegeneration.C.cnodes.float_product``).  The facet terms of this code (LLF fluxes
+with ``max_value`` wave speeds, their Jacobians for implicit TS types and statics) compile
+on FFCx 0.5.0; every Jacobian the code uses is compiled by the test suite, so a form that
+triggers the trap shows up as a failing test (see ``docs/theory.md`` §7).
 """
 
 from __future__ import annotations
@@ -155,8 +155,7 @@ def num_cells(domain) -> int:
 
 def original_cell_index(domain) -> np.ndarray:
     """For each local cell, its index in the cell array given at mesh creation."""
-    idx = domain.topology.original_cell_index if not LEGACY else domain.topology.original_cell_index
-    return np.asarray(idx)
+    return np.asarray(domain.topology.original_cell_index)
 
 
 def facet_normal(domain):
