@@ -1,0 +1,64 @@
+"""The UFL-derived Jacobians (implicit TS and statics) compile and match finite differences."""
+
+import numpy as np
+import pytest
+
+from verification import mms
+
+
+@pytest.fixture(scope="module")
+def all_terms_system():
+    sysm, m = mms.build(mms.CASES["all_terms"], 2, 3)
+    x = mms.initial_state(sysm, m, t=0.1)
+    return sysm, x
+
+
+def _dense(A):
+    return A.convert("dense").getDenseArray().copy()
+
+
+def test_implicit_jacobian_matches_finite_differences(all_terms_system):
+    from fem_mooring import compat
+
+    sysm, x = all_terms_system
+    F, J = sysm.implicit_forms()
+    rng = np.random.default_rng(1)
+    xdot = rng.standard_normal(x.size) * 0.1
+    a = 7.0
+    b = compat.create_vector(F)
+
+    def residual(xx, xd):
+        sysm.u.x.array[:] = xx
+        sysm.udot.x.array[:] = xd
+        return compat.assemble_vector(b, F).getArray().copy()
+
+    sysm.u.x.array[:] = x
+    sysm.udot.x.array[:] = xdot
+    sysm.shift.value = a
+    A = compat.create_matrix(J)
+    Jd = _dense(compat.assemble_matrix(A, J))
+    d = rng.standard_normal(x.size) * 1e-6
+    # dF/du d + a dF/du_t d, the TS convention for u_t = a u + ...
+    fd = (residual(x + d, xdot + a * d) - residual(x - d, xdot - a * d)) / 2.0
+    np.testing.assert_allclose(Jd @ d, fd, rtol=1e-5, atol=1e-9 * np.abs(fd).max())
+
+
+def test_static_jacobian_matches_finite_differences(all_terms_system):
+    from fem_mooring.statics import StaticSolver
+
+    sysm, x = all_terms_system
+    st = StaticSolver(sysm)
+    X = sysm.new_vector()
+
+    def residual(xx):
+        X.getArray()[:] = xx
+        F = sysm.new_vector()
+        st._f(None, X, F)
+        return F.getArray().copy()
+
+    X.getArray()[:] = x
+    st._j(None, X, st.A, st.A)
+    Jd = _dense(st.A)
+    d = np.random.default_rng(2).standard_normal(x.size) * 1e-6
+    fd = (residual(x + d) - residual(x - d)) / 2.0
+    np.testing.assert_allclose(Jd @ d, fd, rtol=1e-5, atol=1e-9 * np.abs(fd).max())
