@@ -20,7 +20,8 @@ test: setup
 
 verify: setup
 	$(PY) -m pytest -m slow tests
-	$(PY) -m fem_mooring verify mms --json $(OUT)/mms.json
+	$(PY) -m fem_mooring verify mms --temporal --json $(OUT)/mms.json
+	$(PY) verification/fig11_drag.py --out $(OUT)/fig11_drag.png
 
 bench: setup
 	$(PY) -m fem_mooring bench cable --json $(OUT)/bench_cable.json

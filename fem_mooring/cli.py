@@ -104,10 +104,18 @@ def main(argv: list[str] | None = None) -> int:
     return 1
 
 
+def _quiet() -> None:
+    """Silence the FFCx JIT's INFO log (configured when DOLFINx is imported)."""
+    import logging
+
+    logging.getLogger().setLevel(logging.WARNING)
+
+
 def _run(args) -> int:
     from . import scene as scene_mod
     from .runner import run_scene
 
+    _quiet()
     sc = scene_mod.load(args.scene, args.set)
     text = args.scene.read_text()
     if args.set:
@@ -121,12 +129,17 @@ def _run(args) -> int:
 def _verify(args) -> int:
     from verification import mms
 
+    _quiet()
     cases = [c for c in args.cases.split(",") if c] or list(mms.CASES)
     for c in cases:
         if c not in mms.CASES:
             raise SceneError("--cases", f"unknown case {c!r}; allowed: {', '.join(mms.CASES)}")
 
-    records = mms.spatial_study(cases, _ints(args.degrees), _ints(args.elements))
+    def show(r):
+        print(f"  {r['case']} P={r['degree']} N={r['elements']}: e_r={r['error_r']:.3e} "
+              f"e_v={r['error_v']:.3e} ({r['wall_time_s']:.2f} s)", flush=True)
+
+    records = mms.spatial_study(cases, _ints(args.degrees), _ints(args.elements), show)
     print(mms.format_table(records))
     if args.temporal:
         trec = mms.temporal_study()

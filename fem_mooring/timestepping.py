@@ -23,6 +23,12 @@ from . import compat
 from .errors import NumericalFailure
 
 EXPLICIT_TYPES = {"ssp", "rk", "euler"}
+UNSUPPORTED_TYPES = {
+    # ARKIMEX with only an IFunction converges to a wrong solution here (O(1) error at
+    # every dt in the manufactured-solution study); until the IMEX split exists it is refused.
+    "arkimex": "an IMEX split (explicit RHS + implicit IFunction) is not implemented yet; "
+    "use bdf, theta, beuler or cn for implicit stepping",
+}
 
 
 def _set_default(opts: PETSc.Options, key: str, value, inserted: list) -> None:
@@ -78,6 +84,10 @@ class Integrator:
         self._scene_options = {k: opts.getString(k) for k in ins}
         self._inserted = ins
         self.ts_type = ts.getType()
+        if self.ts_type in UNSUPPORTED_TYPES:
+            for k in ins:
+                opts.delValue(k)
+            raise ValueError(f"ts_type {self.ts_type!r}: {UNSUPPORTED_TYPES[self.ts_type]}")
         self.dt_nominal = ts.getTimeStep()
         self.fixed_dt = dt is not None or user_dt
         self.explicit = self.ts_type in EXPLICIT_TYPES
@@ -104,7 +114,8 @@ class Integrator:
         self.rhs_calls = 0
         self.rhs_time = 0.0
         self.step_count = 0
-        self._target = np.inf
+        self._targets: list[float] = []
+        self._callback = None
         self.failure: NumericalFailure | None = None
 
     # -- callbacks --------------------------------------------------------------------
@@ -134,15 +145,16 @@ class Integrator:
             J.assemble()
 
     def _prestep(self, ts):
-        if self.adaptive:
-            return
         t = ts.getTime()
-        if self.fixed_dt:
+        if self.adaptive:
+            dt = ts.getTimeStep()
+        elif self.fixed_dt:
             dt = self.dt_nominal
         else:
-            dt = self.system.stable_dt(self.cfl, self.x.getArray(readonly=True))
-        if t + dt > self._target - 1e-12 * max(1.0, abs(self._target)):
-            dt = max(self._target - t, 1e-300)
+            dt = self.system.stable_dt(self.cfl, ts.getSolution().getArray(readonly=True))
+        target = self._targets[0] if self._targets else np.inf
+        if t + dt > target - 1e-12 * max(1.0, abs(target)):
+            dt = max(target - t, 1e-300)
         ts.setTimeStep(dt)
 
     def _poststep(self, ts):
@@ -151,6 +163,13 @@ class Integrator:
         if not np.all(np.isfinite(x)):
             self.failure = self.diagnose(ts.getTime(), ts.getTimeStep(), x)
             ts.setConvergedReason(PETSc.TS.ConvergedReason.DIVERGED_STEP_REJECTED)
+            return
+        t = ts.getTime()
+        while self._targets and t >= self._targets[0] - 1e-9 * max(1.0, self._targets[0]):
+            self._targets.pop(0)
+            self._last_good[:] = x
+            if self._callback:
+                self._callback(t, x)
 
     # -- driver -----------------------------------------------------------------------
     def diagnose(self, t: float, dt: float, x: np.ndarray) -> NumericalFailure:
@@ -189,45 +208,51 @@ class Integrator:
         output_times,
         callback: Callable[[float, np.ndarray], None] | None = None,
     ) -> np.ndarray:
-        """Integrate from ``t0`` through every time in ``output_times``.
+        """Integrate from ``t0`` through every time in ``output_times`` in one TS solve.
 
-        ``callback(t, x)`` is called at ``t0`` and at every output time.  A non-finite state
-        or a diverged TS raises :class:`NumericalFailure` after the outputs already written.
+        Steps are shortened to land on the output times; ``callback(t, x)`` is called at
+        ``t0`` and at every output time.  A non-finite state or a diverged TS raises
+        :class:`NumericalFailure` after the outputs already delivered.
         """
         ts, x = self.ts, self.x
         x.getArray()[:] = x0
         self._last_good = np.array(x0, copy=True)
+        self._targets = [float(t) for t in output_times if t > t0 + 1e-12]
+        self._callback = callback
+        self.failure = None
         ts.setTime(t0)
         ts.setStepNumber(0)
         if callback:
             callback(t0, x.getArray(readonly=True))
-        for tk in output_times:
-            if tk <= ts.getTime() + 1e-12:
-                continue
-            self._target = float(tk)
-            ts.setMaxTime(tk)
-            ts.setConvergedReason(PETSc.TS.ConvergedReason.ITERATING)
-            try:
-                ts.solve(x)
-            except PETSc.Error as exc:
-                raise NumericalFailure(
-                    f"TS failed at t = {ts.getTime():.6g} s ({exc}); try a smaller step "
-                    "or another integrator", time=ts.getTime()
-                ) from None
-            if self.failure is not None:
-                raise self.failure
-            reason = ts.getConvergedReason()
-            if reason < 0:
-                raise NumericalFailure(
-                    f"TS diverged at t = {ts.getTime():.6g} s (reason {reason}); "
-                    "a nonlinear solve failed or the step was rejected", time=ts.getTime()
-                )
-            self._last_good[:] = x.getArray(readonly=True)
-            if callback:
-                callback(ts.getTime(), x.getArray(readonly=True))
+        if not self._targets:
+            return x.getArray(readonly=True).copy()
+        ts.setMaxTime(self._targets[-1])
+        ts.setConvergedReason(PETSc.TS.ConvergedReason.ITERATING)
+        try:
+            ts.solve(x)
+        except PETSc.Error as exc:
+            raise NumericalFailure(
+                f"TS failed at t = {ts.getTime():.6g} s ({_first_line(exc)}); try a smaller "
+                "step or another integrator", time=ts.getTime()
+            ) from None
+        if self.failure is not None:
+            raise self.failure
+        reason = ts.getConvergedReason()
+        if reason < 0:
+            raise NumericalFailure(
+                f"TS diverged at t = {ts.getTime():.6g} s (reason {reason}); "
+                "a nonlinear solve failed or the step was rejected", time=ts.getTime()
+            )
         return x.getArray(readonly=True).copy()
 
     @property
     def steps(self) -> int:
         """Steps taken so far."""
         return self.step_count
+
+
+def _first_line(exc: Exception) -> str:
+    """The PETSc error's reason line, without its traceback of C frames."""
+    lines = [ln.strip() for ln in str(exc).splitlines() if ln.strip()]
+    keep = [ln for ln in lines if "failed due to" in ln or "DIVERGED" in ln]
+    return (keep or lines or ["PETSc error"])[-1].removeprefix("[0] ")
