@@ -141,6 +141,11 @@ def _verify(args) -> int:
 
     records = mms.spatial_study(cases, _ints(args.degrees), _ints(args.elements), show)
     print(mms.format_table(records))
+    if args.json:
+        from .output import write_json
+
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        write_json(args.json, records)
     if args.temporal:
         trec = mms.temporal_study()
         print(mms.format_table(trec, key="dt"))

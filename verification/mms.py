@@ -211,11 +211,21 @@ def errors(sysm: CableSystem, m: Manufactured, x: np.ndarray, t: float) -> tuple
     return math.sqrt(abs(er)), math.sqrt(abs(ev))
 
 
+def spatial_cfl(degree: int) -> float:
+    """CFL of the spatial study: keeps the RK5 time error below the spatial error."""
+    return 0.2 if degree <= 3 else (0.1 if degree == 4 else 0.05)
+
+
 def solve(
     case: Case, degree: int, elements: int, *, t_end: float = 0.25, ts_type: str = "rk",
-    cfl: float = 0.2, dt: float | None = None, options: dict | None = None,
+    cfl: float | None = None, dt: float | None = None, options: dict | None = None,
 ) -> dict:
-    """One manufactured run; returns its record (errors, dofs, steps, wall time)."""
+    """One manufactured run; returns its record (errors, dofs, steps, wall time).
+
+    The default integrator is PETSc's fifth-order ``rk``/``5dp`` at :func:`spatial_cfl`,
+    so that spatial errors dominate.
+    """
+    cfl = spatial_cfl(degree) if cfl is None else cfl
     sysm, m = build(case, degree, elements)
     x0 = initial_state(sysm, m)
     opts = {"ts_rk_type": "5dp"} if ts_type == "rk" else {}
@@ -277,7 +287,7 @@ TEMPORAL = {
 
 
 def temporal_study(
-    schemes=None, steps=(10, 20, 40, 80), case: str = "all_terms", degree: int = 6,
+    schemes=None, steps=(20, 40, 80, 160), case: str = "tension_linear", degree: int = 6,
     elements: int = 8, t_end: float = 0.1, progress=None,
 ) -> list[dict]:
     """Errors against dt at fixed high spatial resolution, for every offered integrator."""

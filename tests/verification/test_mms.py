@@ -27,7 +27,9 @@ def test_spatial_order(case, degree):
 @pytest.mark.parametrize("case", ["tension_linear", "tension_polynomial_viscoelastic",
                                   "all_terms"])
 def test_spatial_order_high_degree(case, degree):
-    recs = mms.add_rates([mms.solve(mms.CASES[case], degree, n) for n in (4, 8, 16, 32)])
+    # P = 6 reaches the round-off floor (~1e-13 in r) at N = 32: stop at N = 16 there
+    meshes = (4, 8, 16, 32) if degree < 6 else (2, 4, 8, 16)
+    recs = mms.add_rates([mms.solve(mms.CASES[case], degree, n) for n in meshes])
     assert recs[-1]["rate_r"] >= degree + 1 - 0.3, recs
     assert recs[-1]["rate_v"] >= degree + 1 - 0.3, recs
 
