@@ -316,3 +316,40 @@ def format_table(records: list[dict], key: str = "elements") -> str:
         lines.append(f"{r['case']:40s} {r['degree']:2d} {kv:>8s} {r['error_r']:10.3e} "
                      f"{rr:>6s} {r['error_v']:10.3e} {rv:>6s}")
     return "\n".join(lines)
+
+
+def markdown(records: list[dict]) -> str:
+    """Markdown tables of a spatial study: one per case, rows P, cells error (rate)."""
+    out = []
+    spatial = [r for r in records if "scheme" not in r]
+    for case in dict.fromkeys(r["case"] for r in spatial):
+        rs = [r for r in spatial if r["case"] == case]
+        ns = sorted({r["elements"] for r in rs})
+        out.append(f"**{case}** — L2 error of r (observed order) | of v (observed order)\n")
+        out.append("| P | " + " | ".join(f"N = {n}" for n in ns) + " |")
+        out.append("|---|" + "---|" * len(ns))
+        for p in sorted({r["degree"] for r in rs}):
+            cells = []
+            for n in ns:
+                r = next((x for x in rs if x["degree"] == p and x["elements"] == n), None)
+                if r is None:
+                    cells.append("")
+                    continue
+                rr = "" if r["rate_r"] is None else f" ({r['rate_r']:.2f})"
+                rv = "" if r["rate_v"] is None else f" ({r['rate_v']:.2f})"
+                cells.append(f"{r['error_r']:.2e}{rr} \\| {r['error_v']:.2e}{rv}")
+            out.append(f"| {p} | " + " | ".join(cells) + " |")
+        out.append("")
+    temporal = [r for r in records if "scheme" in r]
+    if temporal:
+        out.append("| integrator | expected | " + " | ".join(
+            f"Δt = {r['dt']:.2e}" for r in temporal if r["scheme"] == temporal[0]["scheme"]
+        ) + " |")
+        out.append("|---|---|" + "---|" * sum(r["scheme"] == temporal[0]["scheme"]
+                                               for r in temporal))
+        for sch in dict.fromkeys(r["scheme"] for r in temporal):
+            rs = [r for r in temporal if r["scheme"] == sch]
+            cells = [f"{r['error_v']:.2e}" + ("" if r["rate_v"] is None else
+                                              f" ({r['rate_v']:.2f})") for r in rs]
+            out.append(f"| {sch} | {rs[0]['expected']} | " + " | ".join(cells) + " |")
+    return "\n".join(out)
