@@ -180,7 +180,14 @@ class RigidBody:
         if self.translation_only:
             return u[0:3] + om, np.broadcast_to(v, om.shape).copy()
         rot = rotation_matrix(u[3:7])  # rows of (om @ rot) are R^T OM_i
-        vel_body = v + np.cross(w, om) if len(om) else om
+        if not len(om):
+            return om.copy(), om.copy()
+        wx, wy, wz = w
+        ox, oy, oz = om[:, 0], om[:, 1], om[:, 2]
+        vel_body = np.empty_like(om)  # v + w x OM, written out (np.cross is slow on (n, 3))
+        vel_body[:, 0] = v[0] + wy * oz - wz * oy
+        vel_body[:, 1] = v[1] + wz * ox - wx * oz
+        vel_body[:, 2] = v[2] + wx * oy - wy * ox
         return u[0:3] + om @ rot, vel_body @ rot
 
     def rhs(

@@ -1,6 +1,7 @@
 """The ``fem-mooring`` command.
 
     fem-mooring run SCENE.toml [--set key=value ...] --out DIR [PETSc options]
+    fem-mooring sweep SCENE.toml --grid key=v1,v2 [--grid ...] --workers N --out DIR
     fem-mooring verify mms [--degrees 1,2,3] [--elements 2,4,8,16] [--cases a,b]
                            [--temporal] [--json PATH]
     fem-mooring bench cable [--quick] [--json PATH]
@@ -61,6 +62,13 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--out", type=Path, required=True)
     r.add_argument("--window", type=float, default=None,
                    help="summary statistics over the last WINDOW seconds [s]")
+    w = sub.add_parser("sweep", help="run the product of parameter grids")
+    w.add_argument("scene", type=Path)
+    w.add_argument("--grid", action="append", default=[], metavar="KEY=V1,V2,...")
+    w.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    w.add_argument("--workers", type=int, default=1)
+    w.add_argument("--executor", choices=("process", "mpi"), default="process")
+    w.add_argument("--out", type=Path, required=True)
     v = sub.add_parser("verify", help="verification studies")
     vs = v.add_subparsers(dest="study", required=True)
     m = vs.add_parser("mms", help="manufactured-solution convergence study")
@@ -88,6 +96,16 @@ def main(argv: list[str] | None = None) -> int:
         petsc_options.insert(petsc)
         if args.cmd == "run":
             return _run(args)
+        if args.cmd == "sweep":
+            from .sweep import sweep
+
+            _quiet()
+            if not args.grid:
+                raise SceneError("--grid", "at least one grid is needed")
+            recs = sweep(args.scene, args.grid, args.out, args.workers, args.set, args.executor)
+            bad = [r["dir"] for r in recs if not r.get("complete")]
+            print(f"{len(recs)} points, {len(bad)} failed; table {args.out}/envelope.csv")
+            return 0
         if args.cmd == "verify":
             return _verify(args)
         if args.cmd == "bench":

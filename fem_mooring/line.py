@@ -26,6 +26,7 @@ class EndSpec:
         velocity_expr: optional callable (system, line) -> UFL expression of the end velocity
             (manufactured solutions).
         position_expr: the same for the end position.
+        body: (body index, attachment point) for an end held by a body.
     """
 
     kind: str
@@ -34,6 +35,7 @@ class EndSpec:
     force: np.ndarray | None = None
     velocity_expr: object | None = None
     position_expr: object | None = None
+    body: tuple[int, int] | None = None
 
 
 @dataclass

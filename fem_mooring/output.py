@@ -31,9 +31,13 @@ class Recorder:
     """
 
     def __init__(self, system):
-        self.system = system
+        self.dynamic = system
+        self.system = getattr(system, "cable", system)
+        self.nc = self.system.size
+        self.n_bodies = len(getattr(system, "bodies", []))
+        self.body_states: list[list[np.ndarray]] = [[] for _ in range(self.n_bodies)]
         self.times: list[float] = []
-        n = len(system.lines)
+        n = len(self.system.lines)
         self.tension = [[] for _ in range(n)]
         self.positions = [[] for _ in range(n)]
         self.velocities = [[] for _ in range(n)]
@@ -41,6 +45,10 @@ class Recorder:
 
     def __call__(self, t: float, x: np.ndarray) -> None:
         s = self.system
+        for i in range(self.n_bodies):
+            o = self.nc + 13 * i
+            self.body_states[i].append(np.array(x[o:o + 13]))
+        x = x[: self.nc]
         self.times.append(float(t))
         for k in range(len(s.lines)):
             vals = s.line_values(k, x)
@@ -60,7 +68,8 @@ def write_h5(path: Path, rec: Recorder, scene_text: str, meta: dict) -> None:
         with h5py.File(tmp, "w") as f:
             f.attrs["scene_toml"] = scene_text
             for k, v in meta.items():
-                f.attrs[k] = v if v is not None else ""
+                if k != "body_names":
+                    f.attrs[k] = v if v is not None else ""
             d = f.create_dataset("time", data=np.asarray(rec.times))
             d.attrs["units"] = "s"
             for k, line in enumerate(s.lines):
@@ -75,6 +84,11 @@ def write_h5(path: Path, rec: Recorder, scene_text: str, meta: dict) -> None:
                 ):
                     ds = g.create_dataset(name, data=np.asarray(data), compression="gzip")
                     ds.attrs["units"] = unit
+            for i, name in enumerate(meta.get("body_names", [])):
+                st = np.asarray(rec.body_states[i])
+                g = f.create_group(f"bodies/{name}")
+                d = g.create_dataset("state", data=st, compression="gzip")
+                d.attrs["layout"] = "O_X [m] (3), quaternion b (4), v^b [m/s] (3), omega^b [rad/s] (3)"
 
     _atomic(path, write)
 

@@ -43,6 +43,51 @@ def summarize(rec: Recorder, t_window: float | None = None) -> dict:
     return out
 
 
+def build_bodies(scene: Scene):
+    """RigidBody objects of the scene's bodies (``buoy`` library)."""
+    import buoy
+
+    out = []
+    for b in scene.bodies:
+        cyl = buoy.named_buoy(b.buoy, **b.scales)
+        out.append(buoy.RigidBody.from_cylinder(
+            cyl, b.model, n_points=b.n_points, rho=scene.environment.rho,
+            gravity=scene.environment.g,
+        ))
+    return out
+
+
+def initial_coupled_state(scene: Scene, coupled, x_cable: np.ndarray) -> np.ndarray:
+    """Cable state plus upright bodies with attachment 0 at its scene position."""
+    from buoy import make_state
+
+    x = np.zeros(coupled.size)
+    x[: coupled.nc] = x_cable
+    for i, (b, spec) in enumerate(zip(coupled.bodies, scene.bodies, strict=True)):
+        om = b.attachment_points[0]
+        o = coupled.nc + 13 * i
+        x[o:o + 13] = make_state(np.asarray(spec.attachment_position) - om)
+    return x
+
+
+def set_initial_velocities(scene: Scene, coupled, x: np.ndarray) -> None:
+    """Body velocities at t = 0 (the decay test's v_x(0) with attachment 0 at rest)."""
+    from buoy import decay_state, make_state
+
+    for i, (b, spec) in enumerate(zip(coupled.bodies, scene.bodies, strict=True)):
+        o = coupled.nc + 13 * i
+        U = x[o:o + 13]
+        v = np.asarray(spec.initial_velocity, float)
+        if not np.any(v):
+            continue
+        if spec.keep_attachment_at_rest and not b.translation_only:
+            if v[1] or v[2]:
+                raise ValueError("keep_attachment_at_rest supports a surge velocity only")
+            x[o:o + 13] = decay_state(U[0:3], b.attachment_points[0], U[3:7], float(v[0]))
+        else:
+            x[o:o + 13] = make_state(U[0:3], U[3:7], v, (0.0, 0.0, 0.0), frame="inertial")
+
+
 def run_scene(scene: Scene, out: Path, scene_text: str = "", window: float | None = None,
               log=print) -> dict:
     """Run a scene and write ``results.h5``, ``summary.json``, ``tensions.png``, VTK shapes.
@@ -55,7 +100,21 @@ def run_scene(scene: Scene, out: Path, scene_text: str = "", window: float | Non
     t_start = time.perf_counter()
     system = build_system(scene)
     log(f"{scene.name}: {len(system.lines)} line(s), P = {system.degree}, {system.size} dofs")
-    if scene.statics:
+    dynamic = system
+    if scene.bodies:
+        from .coupling import Attachment, CoupledStatics, CoupledSystem
+
+        dynamic = CoupledSystem(system, build_bodies(scene),
+                                [Attachment(*a) for a in scene.attachments])
+        x0 = initial_coupled_state(scene, dynamic, initial_guess(system))
+        dynamic.set_end_data(x0)
+        if scene.statics:
+            cs = CoupledStatics(dynamic, StaticSolver(system))
+            x0 = cs.solve(x0)
+            log(f"statics: lines and {len(dynamic.bodies)} body(ies), "
+                f"{cs.iterations} outer Newton iterations")
+        set_initial_velocities(scene, dynamic, x0)
+    elif scene.statics:
         static = StaticSolver(system)
         x0 = static.solve()
         log(f"statics: {static.iterations} Newton iterations, "
@@ -63,8 +122,8 @@ def run_scene(scene: Scene, out: Path, scene_text: str = "", window: float | Non
     else:
         x0 = initial_guess(system)
     ts = scene.time
-    integ = Integrator(system, ts_type=ts.ts_type, cfl=ts.cfl, dt=ts.dt, options=ts.petsc)
-    rec = Recorder(system)
+    integ = Integrator(dynamic, ts_type=ts.ts_type, cfl=ts.cfl, dt=ts.dt, options=ts.petsc)
+    rec = Recorder(dynamic)
     n_out = int(round(ts.t_end / ts.output_dt))
     times = np.linspace(0.0, ts.t_end, n_out + 1)[1:]
     failure = None
@@ -80,11 +139,20 @@ def run_scene(scene: Scene, out: Path, scene_text: str = "", window: float | Non
         "dofs": system.size, "degree": system.degree, "ts_type": integ.ts_type,
         "wall_time_s": wall, "lines": summarize(rec, window),
     }
+    if scene.bodies or scene.analysis.points:
+        from .report import leg_summary
+
+        summary.update(leg_summary(scene, rec))
     meta = {"complete": failure is None, "failure": summary["failure"] or "",
-            "ts_type": integ.ts_type, "degree": system.degree}
+            "ts_type": integ.ts_type, "degree": system.degree,
+            "body_names": [b.name for b in scene.bodies]}
     write_h5(out / "results.h5", rec, scene_text, meta)
     write_json(out / "summary.json", summary)
     plot(out / "tensions.png", rec)
+    if scene.bodies:
+        from .report import plot_leg
+
+        plot_leg(out / "leg.png", scene, rec)
     write_vtk(out / "vtk", rec)
     if failure is not None:
         raise failure

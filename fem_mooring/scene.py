@@ -86,6 +86,46 @@ class TimeSpec:
 
 
 @dataclass(frozen=True)
+class BodySpec:
+    """A submerged buoy (``buoy`` library).
+
+    Attributes:
+        name: label.  buoy: ``D0``, ``D1`` or ``D2`` (paper Table 2).
+        model: ``quad``, ``ind``, ``xyz`` or ``none`` (paper §3).  n_points: GLL points of quad.
+        scales: coefficient scale factors (scale_cm1, scale_cm2, scale_cd1, scale_cd2) [-].
+        attachment_position: initial guess of attachment point 0, buoy upright [m].
+        initial_velocity: v(0) of the centre of mass, inertial [m/s] (decay test).
+        keep_attachment_at_rest: choose ω(0) so that attachment 0 starts at rest (§5.1).
+    """
+
+    name: str
+    buoy: str
+    model: str
+    n_points: int
+    scales: dict
+    attachment_position: tuple[float, float, float]
+    initial_velocity: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    keep_attachment_at_rest: bool = False
+
+
+@dataclass(frozen=True)
+class AnalysisSpec:
+    """What the summary reports (paper §4.4).
+
+    Attributes:
+        period: excitation period T_p [s] for the Fourier analysis (None: no Fourier).
+        cycles: number of final cycles analysed.
+        points: name -> (line name, end ``start``/``end``): tension sampling points.
+        window: (t0, t1) of the decay spectrum [s] (None: no spectrum).
+    """
+
+    period: float | None = None
+    cycles: int = 5
+    points: dict = field(default_factory=dict)
+    window: tuple[float, float] | None = None
+
+
+@dataclass(frozen=True)
 class Scene:
     """A validated scene.
 
@@ -102,6 +142,9 @@ class Scene:
     statics: bool
     quadrature_degree: int | None
     raw: dict
+    bodies: list[BodySpec] = field(default_factory=list)
+    attachments: list[tuple[int, int, int, int]] = field(default_factory=list)
+    analysis: AnalysisSpec = field(default_factory=AnalysisSpec)
 
     def fluid(self) -> Fluid:
         """The fluid seen by the lines."""
@@ -233,12 +276,21 @@ def _material(d: dict, path: str) -> MaterialSpec:
     )
 
 
-END_KINDS = ("fixed", "circle", "free")
+END_KINDS = ("fixed", "circle", "free", "body")
 
 
-def _end(d: Any, path: str) -> EndSpec:
+def _end(d: Any, path: str, bodies=None) -> EndSpec:
     d = _table(d, path)
     kind = _str(d, "type", path, END_KINDS)
+    if kind == "body":
+        _keys(d, path, {"type", "body", "point"})
+        names = [b.name for b in bodies or []]
+        bname = _str(d, "body", path, names or ["<no [[bodies]] defined>"])
+        b = bodies[names.index(bname)]
+        point = _num(d, "point", path, 0, 0, 0, integer=True)
+        e = EndSpec("motion", position=np.array(b.attachment_position, float))
+        e.body = (names.index(bname), point)
+        return e
     if kind == "fixed":
         _keys(d, path, {"type", "position"})
         pos = np.array(_vec3(d, "position", path))
@@ -255,7 +307,7 @@ def _end(d: Any, path: str) -> EndSpec:
     return EndSpec("free", position=np.array(_vec3(d, "position", path)), force=np.zeros(3))
 
 
-def _line(d: Any, k: int, materials: dict, env: EnvironmentSpec) -> LineSpec:
+def _line(d: Any, k: int, materials: dict, env: EnvironmentSpec, bodies=None) -> LineSpec:
     path = f"lines[{k}]"
     d = _table(d, path)
     _keys(d, path, {"name", "material", "length", "elements", "terms", "start", "end"})
@@ -283,7 +335,8 @@ def _line(d: Any, k: int, materials: dict, env: EnvironmentSpec) -> LineSpec:
     for key in ("start", "end"):
         if key not in d:
             raise SceneError(f"{path}.{key}", "missing (required)")
-    start, end = _end(d["start"], f"{path}.start"), _end(d["end"], f"{path}.end")
+    start = _end(d["start"], f"{path}.start", bodies)
+    end = _end(d["end"], f"{path}.end", bodies)
     if start.kind == "free" and end.kind == "free":
         raise SceneError(f"{path}.end", "at least one end must be fixed or moving")
     gap = float(np.linalg.norm(np.asarray(end.position) - np.asarray(start.position)))
@@ -299,10 +352,17 @@ def _line(d: Any, k: int, materials: dict, env: EnvironmentSpec) -> LineSpec:
     )
 
 
-def _time(d: Any) -> TimeSpec:
+def _time(d: Any, period: float | None = None) -> TimeSpec:
     d = _table(d, "time")
-    _keys(d, "time", {"t_end", "output_dt", "cfl", "ts_type", "dt", "petsc"})
-    t_end = _num(d, "t_end", "time", 0.0, 1e7, lo_open=True)
+    _keys(d, "time", {"t_end", "periods", "output_dt", "cfl", "ts_type", "dt", "petsc"})
+    if "periods" in d:
+        if "t_end" in d:
+            raise SceneError("time.periods", "give either t_end or periods, not both")
+        if period is None:
+            raise SceneError("time.periods", "needs a line end of type 'circle' (its period)")
+        t_end = _num(d, "periods", "time", 0.0, 1e6, lo_open=True) * period
+    else:
+        t_end = _num(d, "t_end", "time", 0.0, 1e7, lo_open=True)
     petsc = _table(d.get("petsc", {}), "time.petsc")
     for k, v in petsc.items():
         if not isinstance(v, str | int | float) or isinstance(v, bool):
@@ -322,14 +382,23 @@ def parse(data: dict) -> Scene:
     """Validate a scene dictionary (as read from TOML)."""
     data = _table(data, "scene file")
     _keys(data, "", {"name", "description", "environment", "materials", "lines",
-                     "discretisation", "time", "statics"})
+                     "discretisation", "time", "statics", "bodies", "analysis"})
     env = _environment(data.get("environment", {}))
+    bodies_raw = data.get("bodies", [])
+    if not isinstance(bodies_raw, list):
+        raise SceneError("bodies", "expected an array of tables [[bodies]]")
+    bodies = [_body(b, i) for i, b in enumerate(bodies_raw)]
     mats_raw = _table(data.get("materials", {}), "materials")
     materials = {k: _material(v, f"materials.{k}") for k, v in mats_raw.items()}
     lines_raw = data.get("lines")
     if not isinstance(lines_raw, list) or not lines_raw:
         raise SceneError("lines", "expected a non-empty array of tables [[lines]]")
-    lines = [_line(d, k, materials, env) for k, d in enumerate(lines_raw)]
+    lines = [_line(d, k, materials, env, bodies) for k, d in enumerate(lines_raw)]
+    attachments = []
+    for k, ln in enumerate(lines):
+        for which, e in enumerate((ln.start, ln.end)):
+            if getattr(e, "body", None) is not None:
+                attachments.append((k, which, *e.body))
     names = [ln.name for ln in lines]
     if len(set(names)) != len(names):
         raise SceneError("lines", f"line names must be unique, got {names}")
@@ -358,8 +427,72 @@ def parse(data: dict) -> Scene:
                     )
     return Scene(
         name=_str(data, "name", "", default="scene"), environment=env, lines=lines,
-        degree=degree, time=_time(data["time"]), statics=enabled, quadrature_degree=qd,
-        raw=data,
+        degree=degree, time=_time(data["time"], _excitation_period(data)),
+        statics=enabled, quadrature_degree=qd, raw=data, bodies=bodies,
+        attachments=attachments,
+        analysis=_analysis(data.get("analysis", {}), lines, _excitation_period(data)),
+    )
+
+
+def _excitation_period(data: dict) -> float | None:
+    """Period [s] of the first circular end motion (already validated)."""
+    for ln in data.get("lines", []):
+        for key in ("start", "end"):
+            e = ln.get(key, {})
+            if isinstance(e, dict) and e.get("type") == "circle":
+                return float(e["period"])
+    return None
+
+
+BUOYS = ("D0", "D1", "D2")
+MODELS = ("quad", "ind", "xyz", "none")
+SCALES = ("scale_cm1", "scale_cm2", "scale_cd1", "scale_cd2")
+
+
+def _body(d: Any, i: int) -> BodySpec:
+    path = f"bodies[{i}]"
+    d = _table(d, path)
+    _keys(d, path, {"name", "buoy", "model", "n_points", "attachment_position",
+                    "initial_velocity", "keep_attachment_at_rest", *SCALES})
+    keep = d.get("keep_attachment_at_rest", False)
+    if not isinstance(keep, bool):
+        raise SceneError(f"{path}.keep_attachment_at_rest", f"expected true or false, got {keep!r}")
+    return BodySpec(
+        name=_str(d, "name", path, default=f"body{i + 1}"),
+        buoy=_str(d, "buoy", path, BUOYS),
+        model=_str(d, "model", path, MODELS, default="quad"),
+        n_points=_num(d, "n_points", path, 2, 101, 7, integer=True),
+        scales={k: _num(d, k, path, 0.0, 10.0, 1.0) for k in SCALES},
+        attachment_position=_vec3(d, "attachment_position", path),
+        initial_velocity=_vec3(d, "initial_velocity", path, (0.0, 0.0, 0.0)),
+        keep_attachment_at_rest=keep,
+    )
+
+
+def _analysis(d: Any, lines, default_period=None) -> AnalysisSpec:
+    d = _table(d, "analysis")
+    _keys(d, "analysis", {"period", "cycles", "points", "window"})
+    pts = _table(d.get("points", {}), "analysis.points")
+    names = [ln.name for ln in lines]
+    points = {}
+    for k, v in pts.items():
+        p = f"analysis.points.{k}"
+        if not isinstance(v, str) or "." not in v:
+            raise SceneError(p, f"expected 'LINE.start' or 'LINE.end', got {v!r}")
+        ln, which = v.rsplit(".", 1)
+        if ln not in names or which not in ("start", "end"):
+            raise SceneError(p, f"expected LINE.start or LINE.end with LINE in {names}")
+        points[k] = (names.index(ln), 0 if which == "start" else 1)
+    window = d.get("window")
+    if window is not None:
+        if (not isinstance(window, list) or len(window) != 2
+                or not all(isinstance(w, int | float) for w in window) or window[0] >= window[1]):
+            raise SceneError("analysis.window", "expected [t0, t1] with t0 < t1 [s]")
+        window = (float(window[0]), float(window[1]))
+    return AnalysisSpec(
+        period=_num(d, "period", "analysis", 0.0, 1e4, default_period, lo_open=True),
+        cycles=_num(d, "cycles", "analysis", 1, 1000, 5, integer=True),
+        points=points, window=window,
     )
 
 

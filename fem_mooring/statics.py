@@ -35,7 +35,9 @@ def static_residual(system, ptc=None, r_prev=None):
         k = line.index
         st = system.state(line, system.u, system.udot)
         pr, pv, pq = (ufl.as_vector([phi[a + i] for i in range(3)]) for a in (0, 3, 6))
-        eta = line.law_constants[0] * (system.degree + 1) ** 2 / line.h
+        # η = C_1 (P + 1)²/h, with 1/h a constant so a new mesh size does not recompile
+        line.inv_h = getattr(line, "inv_h", None) or compat.constant(system.mesh, 1.0 / line.h)
+        eta = line.law_constants[0] * (system.degree + 1) ** 2 * line.inv_h
         Tvec = line.tension.flux(st)
         r, q = st.r, st.q
         f = ufl.inner(st.v, pv) * dxm(k)
@@ -68,8 +70,7 @@ def initial_guess(system, x: np.ndarray | None = None) -> np.ndarray:
     X = x.reshape(-1, 9)
     for k, line in enumerate(system.lines):
         spec = line.spec
-        A = np.asarray(spec.start.position, float)
-        B = np.asarray(spec.end.position, float)
+        A, B = (_end_position(line, e) for e in (spec.start, spec.end))
         L = spec.length
         nodes = system.line_nodes[k].ravel()
         s = line.s_nodes.ravel()
@@ -87,6 +88,15 @@ def initial_guess(system, x: np.ndarray | None = None) -> np.ndarray:
             q = np.tile(span / L, (len(s), 1))
         X[nodes, 0:3], X[nodes, 3:6], X[nodes, 6:9] = r, 0.0, q
     return x
+
+
+def _end_position(line, which_spec) -> np.ndarray:
+    """Current position of an end: its constant (bodies and motions update it) or the spec."""
+    end = line.ends[0 if which_spec is line.spec.start else 1]
+    value = getattr(getattr(end, "position", None), "value", None)
+    if value is not None and np.shape(value) == (3,):
+        return np.array(value, dtype=float)
+    return np.asarray(which_spec.position, float)
 
 
 def _shape(A, B, L, s, depth, seabed):

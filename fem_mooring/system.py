@@ -7,6 +7,7 @@ u = (r, v, q) in DG(P) with nodes at Gauss points (diagonal mass).  See ``docs/t
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -303,6 +304,64 @@ class CableSystem:
         else:
             o[:, 3:6] = Rv / self.node_gamma[:, None]
         return out
+
+    # ------------------------------------------------------------ implicit -----------
+    def ifunction(self, t: float, x: np.ndarray, xdot: np.ndarray, out: np.ndarray) -> None:
+        """F(t, u, u_t) = M(u) u_t − R(u) into ``out``."""
+        F, _ = self.implicit_forms()
+        self.update_time(t)
+        self.u.x.array[:] = x
+        self.udot.x.array[:] = xdot
+        if not hasattr(self, "_bF"):
+            self._bF = compat.create_vector(F)
+        out[:] = compat.assemble_vector(self._bF, F).getArray()
+
+    def create_jacobian(self) -> PETSc.Mat:
+        """A matrix with the sparsity of ∂F/∂u + a ∂F/∂u_t."""
+        return compat.create_matrix(self.implicit_forms()[1])
+
+    def ijacobian(self, t: float, x, xdot, a: float, P: PETSc.Mat) -> None:
+        """Assemble ∂F/∂u + a ∂F/∂u_t into ``P``."""
+        self.update_time(t)
+        self.u.x.array[:] = x
+        self.udot.x.array[:] = xdot
+        self.shift.value = a
+        compat.assemble_matrix(P, self.implicit_forms()[1])
+
+    def end_force(self, k: int, which: int, x: np.ndarray | None = None) -> np.ndarray:
+        """Force [N] the line k exerts *on what holds* its end (minus the numerical flux).
+
+        The momentum flux at a motion end is T q/|q| n − λ γ0 (v − v_b) (``ends.Motion``);
+        it is the force on the line, so the holder (a body) receives its negative and
+        momentum is conserved across the joint.  The strain rate uses the q_t of the last
+        right-hand side evaluation.  Called once per stage per attachment: scalar code.
+        """
+        line = self.lines[k]
+        nodes = self.line_nodes[k][0 if which == 0 else -1]
+        w = line.end_weights[which]
+        cell = self.nodal(x)[nodes]
+        val = w @ cell
+        vx, vy, vz, qx, qy, qz = val[3:9].tolist()
+        stretch = math.sqrt(qx * qx + qy * qy + qz * qz)
+        eps = stretch - 1.0
+        law = line.spec.law
+        T = 0.0
+        if eps > 0.0:
+            T = law.elastic(eps)
+            if law.viscous:
+                qd = w @ self.udot.x.array.reshape(-1, 9)[nodes, 6:9]
+                T += law.damping * (qx * qd[0] + qy * qd[1] + qz * qd[2]) / stretch
+            T = max(T, 0.0)
+        n = -1.0 if which == 0 else 1.0
+        k_t = max(law.tangent(max(eps, 0.0)), law.reference_stiffness)
+        imp = math.sqrt(k_t * line.spec.gamma0)  # λ γ0
+        vb = line.ends[which].velocity.value
+        c = T / stretch * n
+        return np.array([
+            -(c * qx - imp * (vx - vb[0])),
+            -(c * qy - imp * (vy - vb[1])),
+            -(c * qz - imp * (vz - vb[2])),
+        ])
 
     # ----------------------------------------------------------- diagnostics ---------
     def nodal(self, x: np.ndarray | None = None) -> np.ndarray:

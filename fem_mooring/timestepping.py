@@ -19,7 +19,6 @@ from collections.abc import Callable
 import numpy as np
 from petsc4py import PETSc
 
-from . import compat
 from .errors import NumericalFailure
 
 EXPLICIT_TYPES = {"ssp", "rk", "euler"}
@@ -94,10 +93,7 @@ class Integrator:
         if self.explicit:
             ts.setRHSFunction(self._rhs, self.f)
         else:
-            F, J = system.implicit_forms()
-            self._F, self._Jform = F, J
-            self.J = compat.create_matrix(J)
-            self._b = compat.create_vector(F)
+            self.J = system.create_jacobian()
             ts.setIFunction(self._ifunction, self.f)
             ts.setIJacobian(self._ijacobian, self.J, self.J)
         ts.setExactFinalTime(PETSc.TS.ExactFinalTime.MATCHSTEP)
@@ -126,21 +122,14 @@ class Integrator:
         self.rhs_time += _time.perf_counter() - t0
 
     def _ifunction(self, ts, t, X, Xdot, F):
-        s = self.system
-        s.update_time(t)
-        s.u.x.array[:] = X.getArray(readonly=True)
-        s.udot.x.array[:] = Xdot.getArray(readonly=True)
-        compat.assemble_vector(self._b, self._F)
-        F.getArray()[:] = self._b.getArray()
+        t0 = _time.perf_counter()
+        self.system.ifunction(t, X.getArray(readonly=True), Xdot.getArray(readonly=True),
+                              F.getArray())
         self.rhs_calls += 1
+        self.rhs_time += _time.perf_counter() - t0
 
     def _ijacobian(self, ts, t, X, Xdot, a, J, P):
-        s = self.system
-        s.update_time(t)
-        s.u.x.array[:] = X.getArray(readonly=True)
-        s.udot.x.array[:] = Xdot.getArray(readonly=True)
-        s.shift.value = a
-        compat.assemble_matrix(P, self._Jform)
+        self.system.ijacobian(t, X.getArray(readonly=True), Xdot.getArray(readonly=True), a, P)
         if J != P:
             J.assemble()
 

@@ -77,8 +77,15 @@ def straight_string(
         else EndSpec("motion", position=a, motion=start_motion)
     )
     spec = LineSpec(
-        name="string", length=LENGTH, elements=elements, law=make_law("linear", EA=EA),
-        gamma0=GAMMA0, diameter=0.01, density=1000.0, terms={}, start=start,
+        name="string",
+        length=LENGTH,
+        elements=elements,
+        law=make_law("linear", EA=EA),
+        gamma0=GAMMA0,
+        diameter=0.01,
+        density=1000.0,
+        terms={},
+        start=start,
         end=EndSpec("fixed", position=b),
     )
     system = CableSystem([spec], degree=degree, env=Environment(depth=1000.0))

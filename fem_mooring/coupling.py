@@ -1,0 +1,281 @@
+"""Cables and rigid bodies in one state: the coupled system (paper §2.2 Eqs. 16–17, §3).
+
+The TS state is X = [cable dofs | U_1 | U_2 | ...] with a 13-component state U per body.
+Coupling follows MoorDyn's contract: a body gives the positions and velocities of its
+attachment points (Eqs. 16–17), which become the boundary data of the attached line
+ends; the lines give back the forces at those ends, taken from the same numerical flux
+that the cable uses there (:meth:`fem_mooring.system.CableSystem.end_force`), so momentum
+is conserved across the joint.
+
+* Explicit TS types: the RHS is [M⁻¹R(u; ends from U) | body.rhs(U, end forces)].
+* Implicit TS types: F = [cable F(u, u_t; ends from U) | U_t − body.rhs(U, end forces)],
+  and the Jacobian is the assembled UFL cable block plus finite-difference columns for the
+  body states and the attached end elements (13 per body plus 9(P + 1) per attached end).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from petsc4py import PETSc
+
+from buoy.quaternion import rotation_matrix
+
+from .errors import NumericalFailure
+
+
+@dataclass(frozen=True)
+class Attachment:
+    """Line ``line`` has its end ``which`` (0: s = 0, 1: s = L) at point ``point`` of body
+    ``body``."""
+
+    line: int
+    which: int
+    body: int
+    point: int
+
+
+class CoupledSystem:
+    """Cable system plus rigid bodies, one monolithic state.
+
+    Args:
+        cable: the :class:`fem_mooring.system.CableSystem`; attached ends must be motion ends
+            (their position and velocity constants are overwritten from the bodies).
+        bodies: objects with ``rhs(t, U, forces)``, ``attachment_state(U)`` and
+            ``n_attachments`` (:class:`buoy.RigidBody`).
+        attachments: the :class:`Attachment` list.
+    """
+
+    STATE = 13
+
+    def __init__(self, cable, bodies, attachments: list[Attachment]):
+        self.cable = cable
+        self.bodies = list(bodies)
+        self.attachments = list(attachments)
+        self.nc = cable.size
+        self.size = self.nc + self.STATE * len(self.bodies)
+        for a in self.attachments:
+            end = cable.lines[a.line].ends[a.which]
+            if getattr(end, "kind", "") != "motion" or end.motion is not None:
+                raise ValueError(f"line {a.line} end {a.which}: a body end must be a plain motion end")
+        self.lines = cable.lines
+        self.degree = cable.degree
+        self.last_forces = [np.zeros((b.n_attachments, 3)) for b in self.bodies]
+        self._J = None
+
+    # ---------------------------------------------------------------- helpers ---------
+    def body_state(self, x: np.ndarray, i: int) -> np.ndarray:
+        """U of body i (a view of x)."""
+        o = self.nc + self.STATE * i
+        return x[o:o + self.STATE]
+
+    def set_end_data(self, x: np.ndarray) -> None:
+        """Write every attachment's position and velocity into its line end."""
+        kin = [b.attachment_state(self.body_state(x, i)) for i, b in enumerate(self.bodies)]
+        for a in self.attachments:
+            end = self.cable.lines[a.line].ends[a.which]
+            pos, vel = kin[a.body]
+            end.position.value[:] = pos[a.point]
+            end.velocity.value[:] = vel[a.point]
+
+    def end_forces(self, xc: np.ndarray) -> list[np.ndarray]:
+        """Forces [N] (inertial) the lines exert on every attachment point of every body."""
+        out = [np.zeros((b.n_attachments, 3)) for b in self.bodies]
+        for a in self.attachments:
+            out[a.body][a.point] += self.cable.end_force(a.line, a.which, xc)
+        return out
+
+    # -------------------------------------------------------------- explicit ----------
+    def rhs(self, t: float, x: np.ndarray, out: np.ndarray) -> np.ndarray:
+        """Right-hand side of the coupled system into ``out``."""
+        nc = self.nc
+        self.set_end_data(x)
+        self.cable.rhs(t, x[:nc], out[:nc])
+        forces = self.end_forces(x[:nc])
+        self.last_forces = forces
+        for i, b in enumerate(self.bodies):
+            o = nc + self.STATE * i
+            out[o:o + self.STATE] = b.rhs(t, self.body_state(x, i), forces[i])
+        return out
+
+    # -------------------------------------------------------------- implicit ----------
+    def ifunction(self, t, x, xdot, out) -> None:
+        """F = [cable F | U_t − rhs_body]."""
+        nc = self.nc
+        self.set_end_data(x)
+        self.cable.ifunction(t, x[:nc], xdot[:nc], out[:nc])
+        forces = self.end_forces(x[:nc])
+        for i, b in enumerate(self.bodies):
+            o = nc + self.STATE * i
+            out[o:o + self.STATE] = xdot[o:o + self.STATE] - b.rhs(
+                t, self.body_state(x, i), forces[i]
+            )
+
+    def _coupling_columns(self) -> list[int]:
+        cols = list(range(self.nc, self.size))
+        for a in self.attachments:
+            nodes = self.cable.line_nodes[a.line][0 if a.which == 0 else -1]
+            for n in nodes:
+                cols.extend(range(9 * n, 9 * n + 9))
+        return sorted(set(cols))
+
+    def create_jacobian(self) -> PETSc.Mat:
+        """AIJ matrix: the cable block's sparsity plus dense coupling rows and columns."""
+        Jc = self.cable.create_jacobian()
+        ia, _, _ = Jc.getValuesCSR()
+        nnz = np.diff(ia).astype(np.int32)
+        extra = len(self._coupling_columns())
+        nnz_full = np.concatenate([nnz + extra, np.full(self.size - self.nc, extra + 13)])
+        J = PETSc.Mat().createAIJ((self.size, self.size), nnz=nnz_full, comm=PETSc.COMM_SELF)
+        J.setOption(PETSc.Mat.Option.NEW_NONZERO_ALLOCATION_ERR, False)
+        J.setUp()
+        self._Jc = Jc
+        return J
+
+    def ijacobian(self, t, x, xdot, a, P) -> None:
+        """Cable block from UFL; body columns and rows by finite differences."""
+        nc = self.nc
+        P.zeroEntries()
+        self.set_end_data(x)
+        self.cable.ijacobian(t, x[:nc], xdot[:nc], a, self._Jc)
+        ia, ja, va = self._Jc.getValuesCSR()
+        for r in range(nc):
+            cols = ja[ia[r]:ia[r + 1]]
+            P.setValues([r], cols, va[ia[r]:ia[r + 1]], addv=PETSc.InsertMode.INSERT_VALUES)
+        f0 = np.empty(self.size)
+        self.ifunction(t, x, xdot, f0)
+        xp, xdp, fp = x.copy(), xdot.copy(), np.empty(self.size)
+        for j in self._coupling_columns():
+            h = 1e-7 * max(1.0, abs(x[j]))
+            xp[j] += h
+            xdp[j] += a * h
+            body_col = j >= nc
+            self.ifunction(t, xp, xdp, fp)
+            col = (fp - f0) / h
+            xp[j], xdp[j] = x[j], xdot[j]
+            rows = np.arange(self.size) if body_col else np.arange(nc, self.size)
+            vals = col[rows]
+            keep = vals != 0.0
+            if body_col:
+                keep |= rows == j
+            P.setValues(rows[keep], [j], vals[keep], addv=PETSc.InsertMode.INSERT_VALUES)
+        self.set_end_data(x)
+        P.assemble()
+
+    # ------------------------------------------------------------ delegation ----------
+    def stable_dt(self, cfl: float, x=None) -> float:
+        return self.cable.stable_dt(cfl, None if x is None else x[: self.nc])
+
+    def strain(self, k: int, x=None):
+        return self.cable.strain(k, None if x is None else x[: self.nc])
+
+    def locate_node(self, node: int):
+        return self.cable.locate_node(node)
+
+    def new_vector(self) -> PETSc.Vec:
+        return PETSc.Vec().createSeq(self.size, comm=PETSc.COMM_SELF)
+
+
+class CoupledStatics:
+    """Static equilibrium of lines and bodies together.
+
+    An outer Newton iteration on each body's pose (centre of mass O and the tilt of its
+    axis, a rotation vector (θ_x, θ_y, 0)) drives the body's net force and the horizontal
+    components of its moment to zero; each residual evaluation solves the lines' statics
+    (:class:`fem_mooring.statics.StaticSolver`, warm-started) with the attachment points
+    where the pose puts them.  The rotation about the body axis is left as given (no
+    restoring moment acts on it for attachments on the axis).
+    """
+
+    def __init__(self, coupled: CoupledSystem, static_solver):
+        self.c = coupled
+        self.solver = static_solver
+        self.iterations = 0
+
+    def _pose_state(self, U0, p):
+        U = U0.copy()
+        U[0:3] = p[0:3]
+        th = np.array([p[3], p[4], 0.0])
+        ang = float(np.linalg.norm(th))
+        if ang > 0:
+            axis = th / ang
+            U[3] = np.cos(ang / 2)
+            U[4:7] = np.sin(ang / 2) * axis
+        else:
+            U[3:7] = (1.0, 0.0, 0.0, 0.0)
+        U[7:13] = 0.0
+        return U
+
+    def _residual(self, x, poses, U0s):
+        c = self.c
+        for i, p in enumerate(poses):
+            x[c.nc + 13 * i:c.nc + 13 * (i + 1)] = self._pose_state(U0s[i], p)
+        c.set_end_data(x)
+        xc = self.solver.solve(x0=x[: c.nc] if self._warm else None)
+        self._warm = True
+        x[: c.nc] = xc
+        res = []
+        for i, b in enumerate(c.bodies):
+            U = c.body_state(x, i)
+            forces = np.zeros((b.n_attachments, 3))
+            for a in c.attachments:
+                if a.body == i:
+                    forces[a.point] += self.static_end_force(a, xc)
+            pos, _ = b.attachment_state(U)
+            net_b = (b.rho * b.volume - b.mass) * b.gravity
+            F = forces.sum(axis=0) + np.array([0.0, 0.0, net_b])
+            M = np.cross(pos - U[0:3], forces).sum(axis=0)
+            ob = rotation_matrix(U[3:7]).T @ np.asarray(b.centre_of_buoyancy, float)
+            M = M + np.cross(ob, np.array([0.0, 0.0, b.rho * b.volume * b.gravity]))
+            res.append(np.concatenate([F, M[0:2]]))
+        return np.concatenate(res)
+
+    def static_end_force(self, a: Attachment, xc) -> np.ndarray:
+        """Static force [N] of a line on its attachment: minus T q/|q| n at the end."""
+        cab = self.c.cable
+        line = cab.lines[a.line]
+        val = cab.end_values(a.line, a.which, xc)
+        q = val[6:9]
+        stretch = float(np.sqrt(q @ q))
+        T = float(line.spec.law.tension_np(stretch - 1.0))
+        n = -1.0 if a.which == 0 else 1.0
+        return -(T / stretch) * q * n
+
+    def solve(self, x: np.ndarray, tol: float = 1e-6, max_it: int = 30) -> np.ndarray:
+        """Equilibrium from the body poses in ``x``; returns the full static state."""
+        c = self.c
+        self._warm = False
+        U0s = [c.body_state(x, i).copy() for i in range(len(c.bodies))]
+        poses = []
+        for U in U0s:
+            poses.append(np.array([*U[0:3], 0.0, 0.0]))
+        p = np.concatenate(poses)
+        scale = max(abs((b.rho * b.volume - b.mass) * b.gravity) for b in c.bodies) + 1.0
+        r = self._residual(x, p.reshape(-1, 5), U0s)
+        for it in range(max_it):
+            self.iterations = it
+            if np.max(np.abs(r)) < tol * scale:
+                return x
+            J = np.empty((p.size, p.size))
+            for j in range(p.size):
+                h = 1e-4 if j % 5 < 3 else 1e-5
+                pp = p.copy()
+                pp[j] += h
+                J[:, j] = (self._residual(x, pp.reshape(-1, 5), U0s) - r) / h
+            dp = np.linalg.lstsq(J, -r, rcond=None)[0]
+            step = 1.0
+            while step > 1e-3:
+                pn = p + step * dp
+                rn = self._residual(x, pn.reshape(-1, 5), U0s)
+                if np.linalg.norm(rn) < np.linalg.norm(r):
+                    p, r = pn, rn
+                    break
+                step *= 0.5
+            else:
+                break
+        if np.max(np.abs(r)) < tol * scale:
+            return x
+        raise NumericalFailure(
+            f"coupled statics: body equilibrium not reached (residual {np.max(np.abs(r)):.3g} N)"
+        )

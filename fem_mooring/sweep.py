@@ -1,0 +1,209 @@
+"""Parameter sweeps: the product of grids, one run per point, resumable, in parallel.
+
+    fem-mooring sweep SCENE.toml --grid lines.line2.end.period=1,2,3 --grid bodies.0.buoy=D0,D2
+                     --workers 2 --out DIR
+
+Each point runs in its own subdirectory ``DIR/<key>=<value>_...``.  A point whose
+``summary.json`` says ``complete`` is skipped on a rerun, so a killed sweep resumes where
+it stopped; a point that fails numerically is recorded with its diagnosis and the sweep
+goes on.  Locally the points run on ``concurrent.futures`` processes; under MPI
+
+    mpiexec -n K python -m mpi4py.futures -m fem_mooring sweep ... --executor mpi
+
+runs them on ``mpi4py.futures``' K − 1 workers.  The envelope table (``envelope.csv``) and
+the paper-style envelope figure (``envelope.png``, Fig. 7/12 layout) are written at the end.
+"""
+
+from __future__ import annotations
+
+import csv
+import itertools
+import json
+import sys
+import time
+from pathlib import Path
+
+from .errors import SceneError
+
+
+def parse_grid(items: list[str]) -> list[tuple[str, list[str]]]:
+    """``key=v1,v2,...`` items to (key, [values])."""
+    out = []
+    for it in items:
+        if "=" not in it:
+            raise SceneError(f"--grid {it}", "expected key=v1,v2,...")
+        k, vals = it.split("=", 1)
+        values = [v.strip() for v in vals.split(",") if v.strip()]
+        if not values:
+            raise SceneError(f"--grid {k}", "no values")
+        out.append((k.strip(), values))
+    return out
+
+
+def point_name(assign: list[tuple[str, str]]) -> str:
+    """Directory name of a point: the last part of each key with its value."""
+    return "_".join(f"{k.split('.')[-1]}={v}" for k, v in assign).replace("/", "-")
+
+
+def _toml_value(v: str) -> str:
+    try:
+        float(v)
+        return v
+    except ValueError:
+        return v if v in ("true", "false") or v.startswith(("[", '"')) else f'"{v}"'
+
+
+def run_point(scene_path: str, sets: list[str], out: str) -> dict:
+    """Run one point (in a worker process); returns its summary or its failure."""
+    import logging
+
+    from . import scene as scene_mod
+    from .errors import NumericalFailure
+    from .runner import run_scene
+
+    logging.getLogger().setLevel(logging.WARNING)
+    t0 = time.perf_counter()
+    out_p = Path(out)
+    try:
+        sc = scene_mod.load(scene_path, sets)
+        text = Path(scene_path).read_text() + "\n# overrides: " + " ".join(sets) + "\n"
+        return run_scene(sc, out_p, text, log=lambda *a: None)
+    except NumericalFailure as exc:
+        s = json.loads((out_p / "summary.json").read_text()) if (
+            out_p / "summary.json").exists() else {"complete": False}
+        s.update(failure=str(exc), complete=False)
+        return s
+    except Exception as exc:  # noqa: BLE001 - a point's failure must not stop the sweep
+        out_p.mkdir(parents=True, exist_ok=True)
+        s = {"complete": False, "failure": f"{type(exc).__name__}: {exc}",
+             "wall_time_s": time.perf_counter() - t0}
+        (out_p / "summary.json").write_text(json.dumps(s, indent=2))
+        return s
+
+
+def is_complete(d: Path) -> bool:
+    """Whether a point directory holds a complete run."""
+    f = d / "summary.json"
+    if not f.exists():
+        return False
+    try:
+        return bool(json.loads(f.read_text()).get("complete"))
+    except json.JSONDecodeError:
+        return False
+
+
+def _progress(done: int, total: int, name: str, msg: str, t0: float) -> None:
+    w = 30
+    fill = int(w * done / max(total, 1))
+    bar = "#" * fill + "." * (w - fill)
+    print(f"[{bar}] {done}/{total} {time.perf_counter() - t0:7.1f} s  {name}: {msg}",
+          flush=True, file=sys.stderr)
+
+
+def sweep(scene_path: Path, grids: list[str], out: Path, workers: int = 1,
+          sets: list[str] | None = None, executor: str = "process") -> list[dict]:
+    """Run the product of the grids; returns one record per point (grid values + summary)."""
+    from . import scene as scene_mod
+
+    scene_mod.load(scene_path, sets)  # validate the base scene once, in this process
+    grid = parse_grid(grids)
+    keys = [k for k, _ in grid]
+    points = [list(zip(keys, vals, strict=True))
+              for vals in itertools.product(*[v for _, v in grid])]
+    for assign in points:  # validate every point before running any
+        scene_mod.load(scene_path, (sets or []) + [f"{k}={_toml_value(v)}" for k, v in assign])
+    out.mkdir(parents=True, exist_ok=True)
+    todo = [a for a in points if not is_complete(out / point_name(a))]
+    t0 = time.perf_counter()
+    print(f"sweep: {len(points)} points, {len(points) - len(todo)} already complete",
+          file=sys.stderr, flush=True)
+    if executor == "mpi":
+        from mpi4py.futures import MPIPoolExecutor as Pool
+
+        pool = Pool()
+    else:
+        from concurrent.futures import ProcessPoolExecutor
+
+        pool = ProcessPoolExecutor(max_workers=max(1, workers))
+    with pool:
+        futs = {}
+        for a in todo:
+            s = (sets or []) + [f"{k}={_toml_value(v)}" for k, v in a]
+            futs[pool.submit(run_point, str(scene_path), s, str(out / point_name(a)))] = a
+        from concurrent.futures import as_completed
+
+        for i, f in enumerate(as_completed(futs), 1):
+            res = f.result()
+            msg = "ok" if res.get("complete") else f"FAILED ({res.get('failure')})"
+            _progress(len(points) - len(todo) + i, len(points), point_name(futs[f]), msg, t0)
+    records = []
+    for a in points:
+        d = out / point_name(a)
+        s = json.loads((d / "summary.json").read_text()) if (d / "summary.json").exists() else {}
+        rec = {k.split(".")[-1]: v for k, v in a}
+        rec.update({k: v for k, v in s.items() if not isinstance(v, dict | list)})
+        rec["dir"] = d.name
+        records.append(rec)
+    write_envelope(out, records, [k.split(".")[-1] for k in keys])
+    return records
+
+
+def write_envelope(out: Path, records: list[dict], keys: list[str]) -> None:
+    """``envelope.csv`` and ``envelope.png`` of a sweep."""
+    cols = list(dict.fromkeys(c for r in records for c in r))
+    tmp = out / ".envelope.csv.tmp"
+    with tmp.open("w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=cols)
+        w.writeheader()
+        w.writerows(records)
+    tmp.replace(out / "envelope.csv")
+    if any("period" == k for k in keys):
+        plot_envelope(out / "envelope.png", records, keys)
+
+
+PANELS = [("surge_amplitude", "η̂_x [m]"), ("heave_amplitude", "η̂_z [m]"),
+          ("pitch_amplitude", "θ̂ [deg]"), ("phase_x", "φ̂_x [deg]"),
+          ("tension_range_C", "τ̂_C [kN]"), ("tension_range_B", "τ̂_B [kN]")]
+
+
+def plot_envelope(path: Path, records: list[dict], keys: list[str]) -> None:
+    """Envelope figure in the paper's Fig. 7 layout (filled markers: a line went slack)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    others = [k for k in keys if k != "period"]
+    groups: dict = {}
+    for r in records:
+        groups.setdefault(tuple(str(r.get(k)) for k in others), []).append(r)
+    fig, axes = plt.subplots(3, 2, figsize=(10, 9), sharex=True)
+    scale = {"pitch_amplitude": np.degrees(1.0), "phase_x": np.degrees(1.0),
+             "tension_range_C": 1e-3, "tension_range_B": 1e-3}
+    markers = "osd^v<>p*h"
+    for gi, (g, rs) in enumerate(sorted(groups.items())):
+        rs = sorted((r for r in rs if r.get("complete")), key=lambda r: float(r["period"]))
+        if not rs:
+            continue
+        tp = [float(r["period"]) for r in rs]
+        slack = [bool(r.get("slack_line1") or r.get("slack_line2")) for r in rs]
+        label = ", ".join(g) if g else None
+        for ax, (key, ylab) in zip(axes.T.ravel(), PANELS, strict=True):
+            y = [float(r.get(key, np.nan)) * scale.get(key, 1.0) for r in rs]
+            (ln,) = ax.plot(tp, y, "-", lw=1, label=label)
+            m = markers[gi % len(markers)]
+            for xi, yi, sl in zip(tp, y, slack, strict=True):
+                ax.plot(xi, yi, m, color=ln.get_color(),
+                        markerfacecolor=ln.get_color() if sl else "white")
+            ax.set_ylabel(ylab)
+    for ax in axes[-1]:
+        ax.set_xlabel("T_p [s]")
+    if groups and any(groups):
+        axes[0, 0].legend(fontsize=8)
+    fig.suptitle("envelope (filled markers: a line goes slack)")
+    fig.tight_layout()
+    tmp = path.with_name(f".{path.name}.tmp")
+    fig.savefig(tmp, dpi=110, format="png")
+    tmp.replace(path)
+    plt.close(fig)
