@@ -101,19 +101,25 @@ class Force:
 
 
 def circle_motion(
-    center, amplitude: float, period: float, ramp_periods: float = 2.0, phase: float = 0.0
+    center, amplitude: float, period: float, ramp_periods: float = 2.0, phase: float = 0.0,
+    direction=(1.0, 0.0, 0.0),
 ) -> MotionFn:
     """Fairlead on a circle in the x–z plane about ``center`` (paper §4.2).
 
-    r(t) = c + ρ(t) a (cos(ωt + φ), 0, sin(ωt + φ)): a circle about the mean position c,
+    r(t) = c + ρ(t) a (cos(ωt + φ) ê + sin(ωt + φ) ẑ): a circle about the mean position c
+    in the vertical plane through the horizontal unit vector ê (default x̂: the x–z plane),
     with the cosine amplitude ramp ρ(t) = ½(1 − cos(π t / t_r)) for t < t_r =
     ramp_periods·period and ρ = 1 after.  ρ(0) = ρ'(0) = 0: the end starts at c, at rest.
 
     Args:
         center: mean position [m].  amplitude: a [m].  period: T_p [s].
         ramp_periods: ramp length in periods.  phase: φ [rad].
+        direction: horizontal direction ê of the circle's plane.
     """
     c = np.asarray(center, dtype=float)
+    eh = np.asarray(direction, dtype=float)
+    eh = eh / np.linalg.norm(eh)
+    ez = np.array([0.0, 0.0, 1.0])
     w = 2.0 * np.pi / period
     tr = ramp_periods * period
 
@@ -124,8 +130,8 @@ def circle_motion(
         else:
             rho, drho = 1.0, 0.0
         ph = w * t + phase
-        e = np.array([np.cos(ph), 0.0, np.sin(ph)])
-        de = w * np.array([-np.sin(ph), 0.0, np.cos(ph)])
+        e = np.cos(ph) * eh + np.sin(ph) * ez
+        de = w * (-np.sin(ph) * eh + np.cos(ph) * ez)
         return c + amplitude * rho * e, amplitude * (drho * e + rho * de)
 
     return f

@@ -296,13 +296,18 @@ def _end(d: Any, path: str, bodies=None) -> EndSpec:
         pos = np.array(_vec3(d, "position", path))
         return EndSpec("fixed", position=pos, motion=fixed_motion(pos))
     if kind == "circle":
-        _keys(d, path, {"type", "center", "amplitude", "period", "ramp_periods", "phase"})
+        _keys(d, path, {"type", "center", "amplitude", "period", "ramp_periods", "phase",
+                        "direction"})
         c = np.array(_vec3(d, "center", path))
         amp = _num(d, "amplitude", path, 0.0, 100.0)
         period = _num(d, "period", path, 0.0, 1e4, lo_open=True)
         ramp = _num(d, "ramp_periods", path, 0.0, 100.0, 2.0)
         phase = _num(d, "phase", path, -10.0, 10.0, 0.0)
-        return EndSpec("motion", position=c, motion=circle_motion(c, amp, period, ramp, phase))
+        direc = np.array(_vec3(d, "direction", path, (1.0, 0.0, 0.0)))
+        if abs(direc[2]) > 0 or np.linalg.norm(direc) == 0:
+            raise SceneError(f"{path}.direction", "must be a non-zero horizontal vector [-]")
+        return EndSpec("motion", position=c,
+                       motion=circle_motion(c, amp, period, ramp, phase, direc))
     _keys(d, path, {"type", "position"})
     return EndSpec("free", position=np.array(_vec3(d, "position", path)), force=np.zeros(3))
 
