@@ -41,12 +41,16 @@ def tension_range(T: np.ndarray) -> float:
     return float(np.max(T) - np.min(T))
 
 
-def pitch_angle(quaternions: np.ndarray) -> np.ndarray:
-    """Pitch θ [rad]: rotation of the body axis k̂ about +y, from the quaternions (n, 4)."""
+def pitch_angle(quaternions: np.ndarray, direction=(1.0, 0.0, 0.0)) -> np.ndarray:
+    """Pitch θ [rad]: tilt of the body axis k̂ towards the horizontal ``direction``.
+
+    For the paper's leg in the x–z plane (direction x̂) this is the rotation about +y.
+    """
     from buoy.quaternion import rotation_matrix
 
+    e = np.asarray(direction, float)
     k = np.array([rotation_matrix(b).T @ np.array([0.0, 0.0, 1.0]) for b in quaternions])
-    return np.arctan2(k[:, 0], k[:, 2])
+    return np.arctan2(k @ e, k[:, 2])
 
 
 def spectrum(t: np.ndarray, y: np.ndarray, t0: float, t1: float):

@@ -91,9 +91,10 @@ def main(argv: list[str] | None = None) -> int:
     ours, petsc = _split_petsc(argv)
     args = _parser().parse_args(ours)
     try:
-        from . import petsc_options
+        if petsc:  # importing PETSc initialises it: only when options are given
+            from . import petsc_options
 
-        petsc_options.insert(petsc)
+            petsc_options.insert(petsc)
         if args.cmd == "run":
             return _run(args)
         if args.cmd == "sweep":

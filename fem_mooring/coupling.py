@@ -90,13 +90,18 @@ class CoupledSystem:
     def rhs(self, t: float, x: np.ndarray, out: np.ndarray) -> np.ndarray:
         """Right-hand side of the coupled system into ``out``."""
         nc = self.nc
-        self.set_end_data(x)
+        if np.all(np.isfinite(x[nc:])):
+            self.set_end_data(x)
         self.cable.rhs(t, x[:nc], out[:nc])
         forces = self.end_forces(x[:nc])
         self.last_forces = forces
         for i, b in enumerate(self.bodies):
             o = nc + self.STATE * i
-            out[o:o + self.STATE] = b.rhs(t, self.body_state(x, i), forces[i])
+            U = self.body_state(x, i)
+            if not np.all(np.isfinite(U)) or not np.all(np.isfinite(forces[i])):
+                out[o:o + self.STATE] = np.nan  # the integrator's post-step check diagnoses it
+                continue
+            out[o:o + self.STATE] = b.rhs(t, U, forces[i])
         return out
 
     # -------------------------------------------------------------- implicit ----------
@@ -122,15 +127,16 @@ class CoupledSystem:
 
     def create_jacobian(self) -> PETSc.Mat:
         """AIJ matrix: the cable block's sparsity plus dense coupling rows and columns."""
-        Jc = self.cable.create_jacobian()
-        ia, _, _ = Jc.getValuesCSR()
-        nnz = np.diff(ia).astype(np.int32)
+        # a cable row couples at most its element and the two neighbours: 27 (P + 1) entries
         extra = len(self._coupling_columns())
-        nnz_full = np.concatenate([nnz + extra, np.full(self.size - self.nc, extra + 13)])
+        per_row = 27 * (self.degree + 1) + extra
+        nnz_full = np.concatenate([np.full(self.nc, per_row),
+                                   np.full(self.size - self.nc, extra + 13)])
+        nnz_full = np.minimum(nnz_full, self.size).astype(PETSc.IntType)
         J = PETSc.Mat().createAIJ((self.size, self.size), nnz=nnz_full, comm=PETSc.COMM_SELF)
         J.setOption(PETSc.Mat.Option.NEW_NONZERO_ALLOCATION_ERR, False)
         J.setUp()
-        self._Jc = Jc
+        self._Jc = self.cable.create_jacobian()
         return J
 
     def ijacobian(self, t, x, xdot, a, P) -> None:
@@ -154,7 +160,7 @@ class CoupledSystem:
             self.ifunction(t, xp, xdp, fp)
             col = (fp - f0) / h
             xp[j], xdp[j] = x[j], xdot[j]
-            rows = np.arange(self.size) if body_col else np.arange(nc, self.size)
+            rows = np.arange(0 if body_col else nc, self.size, dtype=PETSc.IntType)
             vals = col[rows]
             keep = vals != 0.0
             if body_col:
@@ -172,6 +178,13 @@ class CoupledSystem:
 
     def locate_node(self, node: int):
         return self.cable.locate_node(node)
+
+    @property
+    def cable_size(self) -> int:
+        return self.nc
+
+    def body_names(self) -> list[str]:
+        return [getattr(b, "name", f"body{i + 1}") for i, b in enumerate(self.bodies)]
 
     def new_vector(self) -> PETSc.Vec:
         return PETSc.Vec().createSeq(self.size, comm=PETSc.COMM_SELF)

@@ -23,6 +23,15 @@ def _point_x(scene, rec, k: int, which: int, t: np.ndarray) -> np.ndarray:
     return np.full(len(t), float(np.asarray(e.position)[0]))
 
 
+def _leg_direction(scene) -> np.ndarray:
+    """Horizontal unit vector from the first line's start to the last line's end."""
+    a = np.asarray(scene.lines[0].start.position, float)
+    c = np.asarray(scene.lines[-1].end.position, float)
+    e = (c - a) * [1.0, 1.0, 0.0]
+    n = np.linalg.norm(e)
+    return e / n if n > 0 else np.array([1.0, 0.0, 0.0])
+
+
 def leg_summary(scene, rec) -> dict:
     """Amplitudes, phase, tension ranges, slack flags and decay peaks of a run.
 
@@ -49,7 +58,7 @@ def leg_summary(scene, rec) -> dict:
         out[f"slack_fraction_{line.spec.name}"] = float(np.mean(eps <= 0.0))
     if rec.n_bodies and a.period:
         U = np.asarray(rec.body_states[0])
-        theta = pitch_angle(U[:, 3:7])
+        theta = pitch_angle(U[:, 3:7], _leg_direction(scene))
         ts = t[sel]
         out["surge_amplitude"] = fourier(ts, U[sel, 0], a.period)[0]
         out["heave_amplitude"] = fourier(ts, U[sel, 2], a.period)[0]
@@ -86,7 +95,8 @@ def plot_leg(path: Path, scene, rec) -> None:
         U = np.asarray(rec.body_states[0])
         ax[1].plot(t, U[:, 0] - U[0, 0], label="surge η_x [m]")
         ax[1].plot(t, U[:, 2] - U[0, 2], label="heave η_z [m]")
-        ax[1].plot(t, np.degrees(pitch_angle(U[:, 3:7])), label="pitch θ [deg]")
+        ax[1].plot(t, np.degrees(pitch_angle(U[:, 3:7], _leg_direction(scene))),
+                   label="pitch θ [deg]")
         ax[1].legend()
     ax[1].set(xlabel="t [s]")
     fig.tight_layout()

@@ -57,6 +57,7 @@ def run_point(scene_path: str, sets: list[str], out: str) -> dict:
     """Run one point (in a worker process); returns its summary or its failure."""
     import logging
 
+    _init_petsc_self()
     from . import scene as scene_mod
     from .errors import NumericalFailure
     from .runner import run_scene
@@ -79,6 +80,21 @@ def run_point(scene_path: str, sets: list[str], out: str) -> dict:
              "wall_time_s": time.perf_counter() - t0}
         (out_p / "summary.json").write_text(json.dumps(s, indent=2))
         return s
+
+
+def _init_petsc_self() -> None:
+    """Initialise PETSc on COMM_SELF in a worker: under ``mpi4py.futures`` a PETSc
+    initialisation on COMM_WORLD would wait for ranks that are busy serving the pool."""
+    import petsc4py
+
+    if not getattr(petsc4py, "_fem_mooring_init", False):
+        try:
+            from mpi4py import MPI
+
+            petsc4py.init(comm=MPI.COMM_SELF)
+        except Exception:  # noqa: BLE001 - already initialised: nothing to do
+            pass
+        petsc4py._fem_mooring_init = True
 
 
 def is_complete(d: Path) -> bool:

@@ -430,6 +430,11 @@ class CableSystem:
                 return k, int(hit[0, 0])
         return -1, -1
 
+    @property
+    def cable_size(self) -> int:
+        """Number of cable unknowns (all of them for a cable-only system)."""
+        return self.size
+
     def new_vector(self) -> PETSc.Vec:
         """A PETSc vector of the system's size."""
         return PETSc.Vec().createSeq(self.size, comm=PETSc.COMM_SELF)

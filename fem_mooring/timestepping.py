@@ -164,9 +164,12 @@ class Integrator:
     def diagnose(self, t: float, dt: float, x: np.ndarray) -> NumericalFailure:
         """Name the time, line, element and likely cause of a non-finite state."""
         s = self.system
-        bad = np.flatnonzero(~np.isfinite(x.reshape(-1, 9)).all(axis=1))
+        nc = s.cable_size
+        bad = np.flatnonzero(~np.isfinite(x[:nc].reshape(-1, 9)).all(axis=1))
         line, elem = s.locate_node(int(bad[0])) if bad.size else (-1, -1)
         name = s.lines[line].spec.name if line >= 0 else "?"
+        if line < 0 and not np.all(np.isfinite(x[nc:])):
+            name = "body " + str(int(np.flatnonzero(~np.isfinite(x[nc:]))[0]) // 13)
         cfl = None
         try:
             cfl = self.cfl * dt / s.stable_dt(self.cfl, self._last_good)
@@ -184,8 +187,9 @@ class Integrator:
             cause.append(f"CFL number {cfl:.2f}")
         if slack is not None and slack <= 0:
             cause.append(f"line slack (min strain {slack:.2e}) before failure")
+        where = name if name.startswith("body") else f"line {name!r}, element {elem}"
         return NumericalFailure(
-            f"non-finite state at t = {t:.6g} s, line {name!r}, element {elem}"
+            f"non-finite state at t = {t:.6g} s, {where}"
             + (": " + "; ".join(cause) if cause else ""),
             time=t, line=name, element=elem,
         )

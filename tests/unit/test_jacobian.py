@@ -62,3 +62,29 @@ def test_static_jacobian_matches_finite_differences(all_terms_system):
     d = np.random.default_rng(2).standard_normal(x.size) * 1e-6
     fd = (residual(x + d) - residual(x - d)) / 2.0
     np.testing.assert_allclose(Jd @ d, fd, rtol=1e-5, atol=1e-9 * np.abs(fd).max())
+
+
+def test_coupled_jacobian_matches_finite_differences():
+    """Cable block (UFL) + finite-difference body and coupling columns of the leg."""
+    from fem_mooring.coupling import Attachment, CoupledSystem
+    from fem_mooring.runner import build_bodies, build_system, initial_coupled_state
+    from fem_mooring.scene import load
+    from fem_mooring.statics import initial_guess
+    from tests.helpers import CASES
+
+    sc = load(CASES / "leg_D0_cyclic.toml")
+    cab = build_system(sc)
+    c = CoupledSystem(cab, build_bodies(sc), [Attachment(*a) for a in sc.attachments])
+    x = initial_coupled_state(sc, c, initial_guess(cab))
+    rng = np.random.default_rng(3)
+    x[c.nc + 7:c.nc + 13] += rng.standard_normal(6) * 0.1  # moving, rotating body
+    xd = rng.standard_normal(x.size) * 0.01
+    J = c.create_jacobian()
+    c.ijacobian(0.3, x, xd, 10.0, J)
+    A = _dense(J)
+    f0, f1, f2 = (np.zeros_like(x) for _ in range(3))
+    d = rng.standard_normal(x.size) * 1e-6
+    c.ifunction(0.3, x + d, xd + 10.0 * d, f1)
+    c.ifunction(0.3, x - d, xd - 10.0 * d, f2)
+    fd = (f1 - f2) / 2.0
+    assert np.linalg.norm(A @ d - fd) < 1e-4 * np.linalg.norm(fd)
