@@ -13,7 +13,7 @@ $(STAMP): pyproject.toml scripts/setup.sh
 	@touch $@
 
 demo: setup
-	$(PY) -m fem_mooring run cases/line2_cyclic.toml --out $(OUT)/demo
+	$(PY) -m fem_mooring run cases/leg_D0_cyclic.toml --out $(OUT)/demo
 
 test: setup
 	$(PY) -m pytest -m "not slow" tests
