@@ -17,7 +17,7 @@ inertial) and, for a moving fluid, ``[rho V a_f; OB x rho V a_f] + M_a[:, :3] a_
 from __future__ import annotations
 
 import math
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 

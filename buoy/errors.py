@@ -8,7 +8,7 @@ never inside the time loop.
 from __future__ import annotations
 
 import math
-from typing import Iterable
+from collections.abc import Iterable
 
 import numpy as np
 

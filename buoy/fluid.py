@@ -8,7 +8,8 @@ components; waves can be added later by implementing the same two methods.
 
 from __future__ import annotations
 
-from typing import Protocol, Sequence
+from collections.abc import Sequence
+from typing import Protocol
 
 from .errors import require_vector
 

@@ -140,17 +140,41 @@ class Cylinder:
 
 #: Baseline buoy D0 (paper Table 2; coefficients Table 3, row D0^DNV).
 D0 = Cylinder(
-    2.1, 8.4, 2900.0, c_m1=0.61, c_m2=0.50, c_d1=0.57, c_d2=0.90, c_d3=0.1, name="D0",
+    2.1,
+    8.4,
+    2900.0,
+    c_m1=0.61,
+    c_m2=0.50,
+    c_d1=0.57,
+    c_d2=0.90,
+    c_d3=0.1,
+    name="D0",
     z_b_table=-1.837,
 )
 #: Buoy D1 (Table 2; coefficients interpolated in h/D, see docs/buoy.md).
 D1 = Cylinder(
-    1.8, 8.4, 2900.0, c_m1=0.70, c_m2=0.33, c_d1=0.58, c_d2=0.89, c_d3=0.1, name="D1",
+    1.8,
+    8.4,
+    2900.0,
+    c_m1=0.70,
+    c_m2=0.33,
+    c_d1=0.58,
+    c_d2=0.89,
+    c_d3=0.1,
+    name="D1",
     z_b_table=-2.190,
 )
 #: Slender buoy D2 (Table 2; coefficients Table 3, row D2^DNV).
 D2 = Cylinder(
-    1.4, 8.4, 2900.0, c_m1=0.86, c_m2=0.16, c_d1=0.61, c_d2=0.87, c_d3=0.1, name="D2",
+    1.4,
+    8.4,
+    2900.0,
+    c_m1=0.86,
+    c_m2=0.16,
+    c_d1=0.61,
+    c_d2=0.87,
+    c_d3=0.1,
+    name="D2",
     z_b_table=-3.145,
 )
 

@@ -15,7 +15,7 @@ The cylinder spans ``z in [delta - h/2, delta + h/2]`` about the centre of mass,
 from __future__ import annotations
 
 import math
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 from numpy.polynomial import legendre

@@ -7,7 +7,7 @@ frame [m], the unit quaternion (scalar first, see :mod:`buoy.quaternion`), and t
 
 from __future__ import annotations
 
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 

@@ -67,8 +67,9 @@ def spectrum(t: np.ndarray, y: np.ndarray, t0: float, t1: float):
     return 1.0 / f[1:], amp[1:]
 
 
-def peak_periods(periods: np.ndarray, amp: np.ndarray, n: int = 2, lo: float = 0.5,
-                 hi: float = 20.0) -> list[float]:
+def peak_periods(
+    periods: np.ndarray, amp: np.ndarray, n: int = 2, lo: float = 0.5, hi: float = 20.0
+) -> list[float]:
     """Periods of the n highest local maxima of a spectrum in [lo, hi] s, longest first."""
     sel = (periods >= lo) & (periods <= hi)
     p, a = periods[sel], amp[sel]

@@ -50,7 +50,9 @@ def _ints(text: str) -> list[int]:
     try:
         return [int(v) for v in text.split(",") if v]
     except ValueError:
-        raise SceneError("--degrees/--elements", f"expected integers like 1,2,3, got {text!r}")
+        raise SceneError(
+            "--degrees/--elements", f"expected integers like 1,2,3, got {text!r}"
+        ) from None
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -60,8 +62,12 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("scene", type=Path)
     r.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
     r.add_argument("--out", type=Path, required=True)
-    r.add_argument("--window", type=float, default=None,
-                   help="summary statistics over the last WINDOW seconds [s]")
+    r.add_argument(
+        "--window",
+        type=float,
+        default=None,
+        help="summary statistics over the last WINDOW seconds [s]",
+    )
     w = sub.add_parser("sweep", help="run the product of parameter grids")
     w.add_argument("scene", type=Path)
     w.add_argument("--grid", action="append", default=[], metavar="KEY=V1,V2,...")
@@ -155,8 +161,11 @@ def _verify(args) -> int:
             raise SceneError("--cases", f"unknown case {c!r}; allowed: {', '.join(mms.CASES)}")
 
     def show(r):
-        print(f"  {r['case']} P={r['degree']} N={r['elements']}: e_r={r['error_r']:.3e} "
-              f"e_v={r['error_v']:.3e} ({r['wall_time_s']:.2f} s)", flush=True)
+        print(
+            f"  {r['case']} P={r['degree']} N={r['elements']}: e_r={r['error_r']:.3e} "
+            f"e_v={r['error_v']:.3e} ({r['wall_time_s']:.2f} s)",
+            flush=True,
+        )
 
     records = mms.spatial_study(cases, _ints(args.degrees), _ints(args.elements), show)
     print(mms.format_table(records))

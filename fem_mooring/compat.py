@@ -15,14 +15,13 @@ triggers the trap shows up as a failing test (see ``docs/theory.md`` §7).
 from __future__ import annotations
 
 import dolfinx
+import dolfinx.fem.petsc  # noqa: F401  (registers fem.petsc)
 import numpy as np
 import ufl
 from dolfinx import fem
 from dolfinx import mesh as dmesh
 from mpi4py import MPI
 from petsc4py import PETSc
-
-import dolfinx.fem.petsc  # noqa: F401  (registers fem.petsc)
 
 VERSION = tuple(int(p) for p in dolfinx.__version__.split(".")[:2])
 LEGACY = VERSION < (0, 8)
@@ -89,8 +88,12 @@ def cell_tags(domain, entities: np.ndarray, values: np.ndarray):
 
 def constant(domain, value):
     """A ``fem.Constant`` of PETSc's scalar type."""
-    return fem.Constant(domain, PETSc.ScalarType(value) if np.isscalar(value) else
-                        np.asarray(value, dtype=PETSc.ScalarType))
+    return fem.Constant(
+        domain,
+        PETSc.ScalarType(value)
+        if np.isscalar(value)
+        else np.asarray(value, dtype=PETSc.ScalarType),
+    )
 
 
 def compile_form(form):

@@ -58,7 +58,9 @@ class CoupledSystem:
         for a in self.attachments:
             end = cable.lines[a.line].ends[a.which]
             if getattr(end, "kind", "") != "motion" or end.motion is not None:
-                raise ValueError(f"line {a.line} end {a.which}: a body end must be a plain motion end")
+                raise ValueError(
+                    f"line {a.line} end {a.which}: a body end must be a plain motion end"
+                )
         self.lines = cable.lines
         self.degree = cable.degree
         self.last_forces = [np.zeros((b.n_attachments, 3)) for b in self.bodies]
@@ -68,7 +70,7 @@ class CoupledSystem:
     def body_state(self, x: np.ndarray, i: int) -> np.ndarray:
         """U of body i (a view of x)."""
         o = self.nc + self.STATE * i
-        return x[o:o + self.STATE]
+        return x[o : o + self.STATE]
 
     def set_end_data(self, x: np.ndarray) -> None:
         """Write every attachment's position and velocity into its line end."""
@@ -99,9 +101,9 @@ class CoupledSystem:
             o = nc + self.STATE * i
             U = self.body_state(x, i)
             if not np.all(np.isfinite(U)) or not np.all(np.isfinite(forces[i])):
-                out[o:o + self.STATE] = np.nan  # the integrator's post-step check diagnoses it
+                out[o : o + self.STATE] = np.nan  # the integrator's post-step check diagnoses it
                 continue
-            out[o:o + self.STATE] = b.rhs(t, U, forces[i])
+            out[o : o + self.STATE] = b.rhs(t, U, forces[i])
         return out
 
     # -------------------------------------------------------------- implicit ----------
@@ -113,7 +115,7 @@ class CoupledSystem:
         forces = self.end_forces(x[:nc])
         for i, b in enumerate(self.bodies):
             o = nc + self.STATE * i
-            out[o:o + self.STATE] = xdot[o:o + self.STATE] - b.rhs(
+            out[o : o + self.STATE] = xdot[o : o + self.STATE] - b.rhs(
                 t, self.body_state(x, i), forces[i]
             )
 
@@ -130,8 +132,9 @@ class CoupledSystem:
         # a cable row couples at most its element and the two neighbours: 27 (P + 1) entries
         extra = len(self._coupling_columns())
         per_row = 27 * (self.degree + 1) + extra
-        nnz_full = np.concatenate([np.full(self.nc, per_row),
-                                   np.full(self.size - self.nc, extra + 13)])
+        nnz_full = np.concatenate(
+            [np.full(self.nc, per_row), np.full(self.size - self.nc, extra + 13)]
+        )
         nnz_full = np.minimum(nnz_full, self.size).astype(PETSc.IntType)
         J = PETSc.Mat().createAIJ((self.size, self.size), nnz=nnz_full, comm=PETSc.COMM_SELF)
         J.setOption(PETSc.Mat.Option.NEW_NONZERO_ALLOCATION_ERR, False)
@@ -147,8 +150,8 @@ class CoupledSystem:
         self.cable.ijacobian(t, x[:nc], xdot[:nc], a, self._Jc)
         ia, ja, va = self._Jc.getValuesCSR()
         for r in range(nc):
-            cols = ja[ia[r]:ia[r + 1]]
-            P.setValues([r], cols, va[ia[r]:ia[r + 1]], addv=PETSc.InsertMode.INSERT_VALUES)
+            cols = ja[ia[r] : ia[r + 1]]
+            P.setValues([r], cols, va[ia[r] : ia[r + 1]], addv=PETSc.InsertMode.INSERT_VALUES)
         f0 = np.empty(self.size)
         self.ifunction(t, x, xdot, f0)
         xp, xdp, fp = x.copy(), xdot.copy(), np.empty(self.size)
@@ -223,7 +226,7 @@ class CoupledStatics:
     def _residual(self, x, poses, U0s):
         c = self.c
         for i, p in enumerate(poses):
-            x[c.nc + 13 * i:c.nc + 13 * (i + 1)] = self._pose_state(U0s[i], p)
+            x[c.nc + 13 * i : c.nc + 13 * (i + 1)] = self._pose_state(U0s[i], p)
         c.set_end_data(x)
         xc = self.solver.solve(x0=x[: c.nc] if self._warm else None)
         self._warm = True

@@ -101,7 +101,11 @@ class Force:
 
 
 def circle_motion(
-    center, amplitude: float, period: float, ramp_periods: float = 2.0, phase: float = 0.0,
+    center,
+    amplitude: float,
+    period: float,
+    ramp_periods: float = 2.0,
+    phase: float = 0.0,
     direction=(1.0, 0.0, 0.0),
 ) -> MotionFn:
     """Fairlead on a circle in the x–z plane about ``center`` (paper §4.2).

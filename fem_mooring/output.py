@@ -10,10 +10,10 @@ from __future__ import annotations
 
 import json
 import os
-import tomllib  # noqa: F401  (documents that scenes are TOML)
 from pathlib import Path
 
 import numpy as np
+import tomllib  # noqa: F401  (documents that scenes are TOML)
 
 
 def _atomic(path: Path, write) -> None:
@@ -47,7 +47,7 @@ class Recorder:
         s = self.system
         for i in range(self.n_bodies):
             o = self.nc + 13 * i
-            self.body_states[i].append(np.array(x[o:o + 13]))
+            self.body_states[i].append(np.array(x[o : o + 13]))
         x = x[: self.nc]
         self.times.append(float(t))
         for k in range(len(s.lines)):
@@ -88,7 +88,9 @@ def write_h5(path: Path, rec: Recorder, scene_text: str, meta: dict) -> None:
                 st = np.asarray(rec.body_states[i])
                 g = f.create_group(f"bodies/{name}")
                 d = g.create_dataset("state", data=st, compression="gzip")
-                d.attrs["layout"] = "O_X [m] (3), quaternion b (4), v^b [m/s] (3), omega^b [rad/s] (3)"
+                d.attrs["layout"] = (
+                    "O_X [m] (3), quaternion b (4), v^b [m/s] (3), omega^b [rad/s] (3)"
+                )
 
     _atomic(path, write)
 
@@ -152,8 +154,13 @@ def write_vtk(path: Path, rec: Recorder) -> None:
             lines.append(list(range(off, off + len(p))))
             off += len(p)
         allp = np.vstack(pts)
-        text = ["# vtk DataFile Version 3.0", f"fem_mooring t={t:.6g}", "ASCII",
-                "DATASET POLYDATA", f"POINTS {len(allp)} double"]
+        text = [
+            "# vtk DataFile Version 3.0",
+            f"fem_mooring t={t:.6g}",
+            "ASCII",
+            "DATASET POLYDATA",
+            f"POINTS {len(allp)} double",
+        ]
         text += [f"{a:.9g} {b:.9g} {c:.9g}" for a, b, c in allp]
         text.append(f"LINES {len(lines)} {sum(len(ln) + 1 for ln in lines)}")
         text += [" ".join(map(str, [len(ln), *ln])) for ln in lines]
@@ -161,4 +168,5 @@ def write_vtk(path: Path, rec: Recorder) -> None:
         text += [f"POINT_DATA {len(allp)}", "SCALARS strain double 1", "LOOKUP_TABLE default"]
         text += [f"{e:.9g}" for e in eps]
         f = path / f"cables_{j:05d}.vtk"
-        _atomic(f, lambda tmp, body="\n".join(text) + "\n": tmp.write_text(body))
+        body = "\n".join(text) + "\n"
+        _atomic(f, lambda tmp, body=body: tmp.write_text(body))

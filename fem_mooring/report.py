@@ -95,8 +95,9 @@ def plot_leg(path: Path, scene, rec) -> None:
         U = np.asarray(rec.body_states[0])
         ax[1].plot(t, U[:, 0] - U[0, 0], label="surge η_x [m]")
         ax[1].plot(t, U[:, 2] - U[0, 2], label="heave η_z [m]")
-        ax[1].plot(t, np.degrees(pitch_angle(U[:, 3:7], _leg_direction(scene))),
-                   label="pitch θ [deg]")
+        ax[1].plot(
+            t, np.degrees(pitch_angle(U[:, 3:7], _leg_direction(scene))), label="pitch θ [deg]"
+        )
         ax[1].legend()
     ax[1].set(xlabel="t [s]")
     fig.tight_layout()

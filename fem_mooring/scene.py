@@ -11,12 +11,12 @@ from __future__ import annotations
 
 import copy
 import math
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+import tomllib
 
 from .ends import circle_motion, fixed_motion
 from .errors import SceneError
@@ -167,8 +167,9 @@ def _keys(d: dict, path: str, allowed) -> None:
             )
 
 
-def _num(d, key, path, lo=-math.inf, hi=math.inf, default=REQUIRED, *, integer=False,
-         lo_open=False):
+def _num(
+    d, key, path, lo=-math.inf, hi=math.inf, default=REQUIRED, *, integer=False, lo_open=False
+):
     p = f"{path}.{key}" if path else key
     if key not in d:
         if default is REQUIRED:
@@ -237,8 +238,22 @@ def _environment(d: dict) -> EnvironmentSpec:
 
 def _material(d: dict, path: str) -> MaterialSpec:
     d = _table(d, path)
-    _keys(d, path, {"law", "EA", "coefficients", "damping", "gamma0", "diameter", "density",
-                    "cmn", "cdn", "cdt"})
+    _keys(
+        d,
+        path,
+        {
+            "law",
+            "EA",
+            "coefficients",
+            "damping",
+            "gamma0",
+            "diameter",
+            "density",
+            "cmn",
+            "cdn",
+            "cdt",
+        },
+    )
     law = _str(d, "law", path, LAW_NAMES)
     damping = _num(d, "damping", path, 0.0, 1e12, 0.0)
     if law in ("linear", "viscoelastic"):
@@ -267,11 +282,16 @@ def _material(d: dict, path: str) -> MaterialSpec:
             raise SceneError(f"{path}.coefficients", "T(ε) must increase on ε ∈ [0, 0.1]")
     gamma0 = _num(d, "gamma0", path, 0.0, 1e5, lo_open=True)
     diameter = _num(d, "diameter", path, 0.0, 10.0, lo_open=True)
-    density = _num(d, "density", path, 0.0, 1e5, gamma0 / (math.pi * diameter**2 / 4.0),
-                   lo_open=True)
+    density = _num(
+        d, "density", path, 0.0, 1e5, gamma0 / (math.pi * diameter**2 / 4.0), lo_open=True
+    )
     return MaterialSpec(
-        law=lawobj, gamma0=gamma0, diameter=diameter, density=density,
-        cmn=_num(d, "cmn", path, 0.0, 10.0, 1.0), cdn=_num(d, "cdn", path, 0.0, 10.0, 1.0),
+        law=lawobj,
+        gamma0=gamma0,
+        diameter=diameter,
+        density=density,
+        cmn=_num(d, "cmn", path, 0.0, 10.0, 1.0),
+        cdn=_num(d, "cdn", path, 0.0, 10.0, 1.0),
         cdt=_num(d, "cdt", path, 0.0, 10.0, 0.1),
     )
 
@@ -296,8 +316,9 @@ def _end(d: Any, path: str, bodies=None) -> EndSpec:
         pos = np.array(_vec3(d, "position", path))
         return EndSpec("fixed", position=pos, motion=fixed_motion(pos))
     if kind == "circle":
-        _keys(d, path, {"type", "center", "amplitude", "period", "ramp_periods", "phase",
-                        "direction"})
+        _keys(
+            d, path, {"type", "center", "amplitude", "period", "ramp_periods", "phase", "direction"}
+        )
         c = np.array(_vec3(d, "center", path))
         amp = _num(d, "amplitude", path, 0.0, 100.0)
         period = _num(d, "period", path, 0.0, 1e4, lo_open=True)
@@ -306,8 +327,9 @@ def _end(d: Any, path: str, bodies=None) -> EndSpec:
         direc = np.array(_vec3(d, "direction", path, (1.0, 0.0, 0.0)))
         if abs(direc[2]) > 0 or np.linalg.norm(direc) == 0:
             raise SceneError(f"{path}.direction", "must be a non-zero horizontal vector [-]")
-        return EndSpec("motion", position=c,
-                       motion=circle_motion(c, amp, period, ramp, phase, direc))
+        return EndSpec(
+            "motion", position=c, motion=circle_motion(c, amp, period, ramp, phase, direc)
+        )
     _keys(d, path, {"type", "position"})
     return EndSpec("free", position=np.array(_vec3(d, "position", path)), force=np.zeros(3))
 
@@ -352,8 +374,16 @@ def _line(d: Any, k: int, materials: dict, env: EnvironmentSpec, bodies=None) ->
         if z < -env.depth - 1e-9:
             raise SceneError(f"{path}.{where}", f"z = {z:g} m is below the seabed (−{env.depth:g})")
     return LineSpec(
-        name=name, length=length, elements=elements, law=m.law, gamma0=m.gamma0,
-        diameter=m.diameter, density=m.density, terms=term_specs, start=start, end=end,
+        name=name,
+        length=length,
+        elements=elements,
+        law=m.law,
+        gamma0=m.gamma0,
+        diameter=m.diameter,
+        density=m.density,
+        terms=term_specs,
+        start=start,
+        end=end,
     )
 
 
@@ -386,8 +416,22 @@ def _time(d: Any, period: float | None = None) -> TimeSpec:
 def parse(data: dict) -> Scene:
     """Validate a scene dictionary (as read from TOML)."""
     data = _table(data, "scene file")
-    _keys(data, "", {"name", "description", "environment", "materials", "lines",
-                     "discretisation", "time", "statics", "bodies", "analysis"})
+    _keys(
+        data,
+        "",
+        {
+            "name",
+            "description",
+            "environment",
+            "materials",
+            "lines",
+            "discretisation",
+            "time",
+            "statics",
+            "bodies",
+            "analysis",
+        },
+    )
     env = _environment(data.get("environment", {}))
     bodies_raw = data.get("bodies", [])
     if not isinstance(bodies_raw, list):
@@ -431,9 +475,15 @@ def parse(data: dict) -> Scene:
                         "solve (strain above 10 %)",
                     )
     return Scene(
-        name=_str(data, "name", "", default="scene"), environment=env, lines=lines,
-        degree=degree, time=_time(data["time"], _excitation_period(data)),
-        statics=enabled, quadrature_degree=qd, raw=data, bodies=bodies,
+        name=_str(data, "name", "", default="scene"),
+        environment=env,
+        lines=lines,
+        degree=degree,
+        time=_time(data["time"], _excitation_period(data)),
+        statics=enabled,
+        quadrature_degree=qd,
+        raw=data,
+        bodies=bodies,
         attachments=attachments,
         analysis=_analysis(data.get("analysis", {}), lines, _excitation_period(data)),
     )
@@ -457,8 +507,20 @@ SCALES = ("scale_cm1", "scale_cm2", "scale_cd1", "scale_cd2")
 def _body(d: Any, i: int) -> BodySpec:
     path = f"bodies[{i}]"
     d = _table(d, path)
-    _keys(d, path, {"name", "buoy", "model", "n_points", "attachment_position",
-                    "initial_velocity", "keep_attachment_at_rest", *SCALES})
+    _keys(
+        d,
+        path,
+        {
+            "name",
+            "buoy",
+            "model",
+            "n_points",
+            "attachment_position",
+            "initial_velocity",
+            "keep_attachment_at_rest",
+            *SCALES,
+        },
+    )
     keep = d.get("keep_attachment_at_rest", False)
     if not isinstance(keep, bool):
         raise SceneError(f"{path}.keep_attachment_at_rest", f"expected true or false, got {keep!r}")
@@ -490,14 +552,19 @@ def _analysis(d: Any, lines, default_period=None) -> AnalysisSpec:
         points[k] = (names.index(ln), 0 if which == "start" else 1)
     window = d.get("window")
     if window is not None:
-        if (not isinstance(window, list) or len(window) != 2
-                or not all(isinstance(w, int | float) for w in window) or window[0] >= window[1]):
+        if (
+            not isinstance(window, list)
+            or len(window) != 2
+            or not all(isinstance(w, int | float) for w in window)
+            or window[0] >= window[1]
+        ):
             raise SceneError("analysis.window", "expected [t0, t1] with t0 < t1 [s]")
         window = (float(window[0]), float(window[1]))
     return AnalysisSpec(
         period=_num(d, "period", "analysis", 0.0, 1e4, default_period, lo_open=True),
         cycles=_num(d, "cycles", "analysis", 1, 1000, 5, integer=True),
-        points=points, window=window,
+        points=points,
+        window=window,
     )
 
 

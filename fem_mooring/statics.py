@@ -80,8 +80,14 @@ def initial_guess(system, x: np.ndarray | None = None) -> np.ndarray:
         # Jacobian) at the start of Newton
         w = spec.gamma0 * system.env_data.g
         eps_g = min(max(1e-4, w * L / spec.law.reference_stiffness), 0.01)
-        r, q = _shape(A, B, L * (1.0 + eps_g), s * (1.0 + eps_g), system.env_data.depth,
-                      "seabed" in spec.terms)
+        r, q = _shape(
+            A,
+            B,
+            L * (1.0 + eps_g),
+            s * (1.0 + eps_g),
+            system.env_data.depth,
+            "seabed" in spec.terms,
+        )
         q = q * (1.0 + eps_g)
         if dist >= L:
             r = A + np.outer(s / L, span)
@@ -158,8 +164,15 @@ class StaticSolver:
         # the residual's round-off floor scales with the stiffest line's penalty η
         kmax = max(ln.spec.law.reference_stiffness for ln in system.lines)
         atol = 1e-12 * kmax * (system.degree + 1) ** 2
-        defaults = {"snes_linesearch_type": "bt", "snes_max_it": 40, "ksp_type": "preonly",
-                    "pc_type": "lu", "snes_rtol": 1e-10, "snes_atol": atol, "snes_stol": 0.0}
+        defaults = {
+            "snes_linesearch_type": "bt",
+            "snes_max_it": 40,
+            "ksp_type": "preonly",
+            "pc_type": "lu",
+            "snes_rtol": 1e-10,
+            "snes_atol": atol,
+            "snes_stol": 0.0,
+        }
         ins = []
         for k, v in defaults.items():
             if not opts.hasName(k):
@@ -196,7 +209,9 @@ class StaticSolver:
             x[:] = X.getArray()
         return ok
 
-    def solve(self, x0: np.ndarray | None = None, t: float = 0.0, max_steps: int = 200) -> np.ndarray:
+    def solve(
+        self, x0: np.ndarray | None = None, t: float = 0.0, max_steps: int = 200
+    ) -> np.ndarray:
         """Static equilibrium at time t from ``x0`` (default :func:`initial_guess`).
 
         Raises:

@@ -70,14 +70,20 @@ def run_point(scene_path: str, sets: list[str], out: str) -> dict:
         text = Path(scene_path).read_text() + "\n# overrides: " + " ".join(sets) + "\n"
         return run_scene(sc, out_p, text, log=lambda *a: None)
     except NumericalFailure as exc:
-        s = json.loads((out_p / "summary.json").read_text()) if (
-            out_p / "summary.json").exists() else {"complete": False}
+        s = (
+            json.loads((out_p / "summary.json").read_text())
+            if (out_p / "summary.json").exists()
+            else {"complete": False}
+        )
         s.update(failure=str(exc), complete=False)
         return s
     except Exception as exc:  # noqa: BLE001 - a point's failure must not stop the sweep
         out_p.mkdir(parents=True, exist_ok=True)
-        s = {"complete": False, "failure": f"{type(exc).__name__}: {exc}",
-             "wall_time_s": time.perf_counter() - t0}
+        s = {
+            "complete": False,
+            "failure": f"{type(exc).__name__}: {exc}",
+            "wall_time_s": time.perf_counter() - t0,
+        }
         (out_p / "summary.json").write_text(json.dumps(s, indent=2))
         return s
 
@@ -112,27 +118,40 @@ def _progress(done: int, total: int, name: str, msg: str, t0: float) -> None:
     w = 30
     fill = int(w * done / max(total, 1))
     bar = "#" * fill + "." * (w - fill)
-    print(f"[{bar}] {done}/{total} {time.perf_counter() - t0:7.1f} s  {name}: {msg}",
-          flush=True, file=sys.stderr)
+    print(
+        f"[{bar}] {done}/{total} {time.perf_counter() - t0:7.1f} s  {name}: {msg}",
+        flush=True,
+        file=sys.stderr,
+    )
 
 
-def sweep(scene_path: Path, grids: list[str], out: Path, workers: int = 1,
-          sets: list[str] | None = None, executor: str = "process") -> list[dict]:
+def sweep(
+    scene_path: Path,
+    grids: list[str],
+    out: Path,
+    workers: int = 1,
+    sets: list[str] | None = None,
+    executor: str = "process",
+) -> list[dict]:
     """Run the product of the grids; returns one record per point (grid values + summary)."""
     from . import scene as scene_mod
 
     scene_mod.load(scene_path, sets)  # validate the base scene once, in this process
     grid = parse_grid(grids)
     keys = [k for k, _ in grid]
-    points = [list(zip(keys, vals, strict=True))
-              for vals in itertools.product(*[v for _, v in grid])]
+    points = [
+        list(zip(keys, vals, strict=True)) for vals in itertools.product(*[v for _, v in grid])
+    ]
     for assign in points:  # validate every point before running any
         scene_mod.load(scene_path, (sets or []) + [f"{k}={_toml_value(v)}" for k, v in assign])
     out.mkdir(parents=True, exist_ok=True)
     todo = [a for a in points if not is_complete(out / point_name(a))]
     t0 = time.perf_counter()
-    print(f"sweep: {len(points)} points, {len(points) - len(todo)} already complete",
-          file=sys.stderr, flush=True)
+    print(
+        f"sweep: {len(points)} points, {len(points) - len(todo)} already complete",
+        file=sys.stderr,
+        flush=True,
+    )
     if executor == "mpi":
         from mpi4py.futures import MPIPoolExecutor as Pool
 
@@ -177,9 +196,14 @@ def write_envelope(out: Path, records: list[dict], keys: list[str]) -> None:
         plot_envelope(out / "envelope.png", records, keys)
 
 
-PANELS = [("surge_amplitude", "η̂_x [m]"), ("heave_amplitude", "η̂_z [m]"),
-          ("pitch_amplitude", "θ̂ [deg]"), ("phase_x", "φ̂_x [deg]"),
-          ("tension_range_C", "τ̂_C [kN]"), ("tension_range_B", "τ̂_B [kN]")]
+PANELS = [
+    ("surge_amplitude", "η̂_x [m]"),
+    ("heave_amplitude", "η̂_z [m]"),
+    ("pitch_amplitude", "θ̂ [deg]"),
+    ("phase_x", "φ̂_x [deg]"),
+    ("tension_range_C", "τ̂_C [kN]"),
+    ("tension_range_B", "τ̂_B [kN]"),
+]
 
 
 def plot_envelope(path: Path, records: list[dict], keys: list[str]) -> None:
@@ -195,8 +219,12 @@ def plot_envelope(path: Path, records: list[dict], keys: list[str]) -> None:
     for r in records:
         groups.setdefault(tuple(str(r.get(k)) for k in others), []).append(r)
     fig, axes = plt.subplots(3, 2, figsize=(10, 9), sharex=True)
-    scale = {"pitch_amplitude": np.degrees(1.0), "phase_x": np.degrees(1.0),
-             "tension_range_C": 1e-3, "tension_range_B": 1e-3}
+    scale = {
+        "pitch_amplitude": np.degrees(1.0),
+        "phase_x": np.degrees(1.0),
+        "tension_range_C": 1e-3,
+        "tension_range_B": 1e-3,
+    }
     markers = "osd^v<>p*h"
     for gi, (g, rs) in enumerate(sorted(groups.items())):
         rs = sorted((r for r in rs if r.get("complete")), key=lambda r: float(r["period"]))
@@ -210,8 +238,13 @@ def plot_envelope(path: Path, records: list[dict], keys: list[str]) -> None:
             (ln,) = ax.plot(tp, y, "-", lw=1, label=label)
             m = markers[gi % len(markers)]
             for xi, yi, sl in zip(tp, y, slack, strict=True):
-                ax.plot(xi, yi, m, color=ln.get_color(),
-                        markerfacecolor=ln.get_color() if sl else "white")
+                ax.plot(
+                    xi,
+                    yi,
+                    m,
+                    color=ln.get_color(),
+                    markerfacecolor=ln.get_color() if sl else "white",
+                )
             ax.set_ylabel(ylab)
     for ax in axes[-1]:
         ax.set_xlabel("T_p [s]")

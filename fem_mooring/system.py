@@ -56,9 +56,7 @@ class LineModel:
     def __init__(self, spec: LineSpec, index: int, system: CableSystem):
         self.spec, self.index = spec, index
         dom = system.mesh
-        self.props = _Consts(
-            dom, gamma0=spec.gamma0, diameter=spec.diameter, density=spec.density
-        )
+        self.props = _Consts(dom, gamma0=spec.gamma0, diameter=spec.diameter, density=spec.density)
         law = spec.law
         params = list(law.coefficients) + ([law.damping] if law.viscous else [])
         self.law_constants = [compat.constant(dom, c) for c in params]
@@ -138,8 +136,14 @@ class CableSystem:
         """UFL state of one line from the fields ``u`` and ``udot``."""
         x = ufl.SpatialCoordinate(self.mesh)
         return CableState(
-            r=_vec(u, 0), v=_vec(u, 3), q=_vec(u, 6), qdot=_vec(udot, 6), t=self.t,
-            s=x[0] - self.line_meshes[line.index].offset, props=line.props, env=self.env,
+            r=_vec(u, 0),
+            v=_vec(u, 3),
+            q=_vec(u, 6),
+            qdot=_vec(udot, 6),
+            t=self.t,
+            s=x[0] - self.line_meshes[line.index].offset,
+            props=line.props,
+            env=self.env,
             fluid=self.fluid,
         )
 
@@ -147,7 +151,9 @@ class CableSystem:
         md = {"quadrature_degree": self.qdeg}
         dx = ufl.Measure("dx", domain=self.mesh, subdomain_data=self.ctags, metadata=md)
         dxm = ufl.Measure(
-            "dx", domain=self.mesh, subdomain_data=self.ctags,
+            "dx",
+            domain=self.mesh,
+            subdomain_data=self.ctags,
             metadata={"quadrature_degree": 2 * self.degree + 1},
         )
         dS = ufl.Measure("dS", domain=self.mesh, subdomain_data=self.ftags, metadata=md)
@@ -357,11 +363,13 @@ class CableSystem:
         imp = math.sqrt(k_t * line.spec.gamma0)  # λ γ0
         vb = line.ends[which].velocity.value
         c = T / stretch * n
-        return np.array([
-            -(c * qx - imp * (vx - vb[0])),
-            -(c * qy - imp * (vy - vb[1])),
-            -(c * qz - imp * (vz - vb[2])),
-        ])
+        return np.array(
+            [
+                -(c * qx - imp * (vx - vb[0])),
+                -(c * qy - imp * (vy - vb[1])),
+                -(c * qz - imp * (vz - vb[2])),
+            ]
+        )
 
     # ----------------------------------------------------------- diagnostics ---------
     def nodal(self, x: np.ndarray | None = None) -> np.ndarray:
@@ -391,9 +399,12 @@ class CableSystem:
         law = self.lines[k].spec.law
         epsdot = 0.0
         if law.viscous:
-            qd = self.lines[k].end_weights[which] @ (
-                self.udot.x.array.reshape(-1, 9)[self.line_nodes[k]][0 if which == 0 else -1]
-            )[:, 6:9]
+            qd = (
+                self.lines[k].end_weights[which]
+                @ (self.udot.x.array.reshape(-1, 9)[self.line_nodes[k]][0 if which == 0 else -1])[
+                    :, 6:9
+                ]
+            )
             epsdot = float(q @ qd / np.linalg.norm(q))
         return float(law.tension_np(eps, epsdot))
 

@@ -66,8 +66,13 @@ class Integrator:
         ins: list[str] = []
         user_dt = opts.hasName("ts_dt")
         defaults = {
-            "ts_type": ts_type, "ts_ssp_type": "rks3", "ts_ssp_nstages": 4,
-            "ts_rk_type": "3bs", "ts_adapt_type": "none", "ksp_type": "preonly", "pc_type": "lu",
+            "ts_type": ts_type,
+            "ts_ssp_type": "rks3",
+            "ts_ssp_nstages": 4,
+            "ts_rk_type": "3bs",
+            "ts_adapt_type": "none",
+            "ksp_type": "preonly",
+            "pc_type": "lu",
         }
         defaults.update(options or {})
         for k, v in defaults.items():
@@ -123,8 +128,9 @@ class Integrator:
 
     def _ifunction(self, ts, t, X, Xdot, F):
         t0 = _time.perf_counter()
-        self.system.ifunction(t, X.getArray(readonly=True), Xdot.getArray(readonly=True),
-                              F.getArray())
+        self.system.ifunction(
+            t, X.getArray(readonly=True), Xdot.getArray(readonly=True), F.getArray()
+        )
         self.rhs_calls += 1
         self.rhs_time += _time.perf_counter() - t0
 
@@ -191,7 +197,9 @@ class Integrator:
         return NumericalFailure(
             f"non-finite state at t = {t:.6g} s, {where}"
             + (": " + "; ".join(cause) if cause else ""),
-            time=t, line=name, element=elem,
+            time=t,
+            line=name,
+            element=elem,
         )
 
     def run(
@@ -226,7 +234,8 @@ class Integrator:
         except PETSc.Error as exc:
             raise NumericalFailure(
                 f"TS failed at t = {ts.getTime():.6g} s ({_first_line(exc)}); try a smaller "
-                "step or another integrator", time=ts.getTime()
+                "step or another integrator",
+                time=ts.getTime(),
             ) from None
         if self.failure is not None:
             raise self.failure
@@ -234,7 +243,8 @@ class Integrator:
         if reason < 0:
             raise NumericalFailure(
                 f"TS diverged at t = {ts.getTime():.6g} s (reason {reason}); "
-                "a nonlinear solve failed or the step was rejected", time=ts.getTime()
+                "a nonlinear solve failed or the step was rejected",
+                time=ts.getTime(),
             )
         return x.getArray(readonly=True).copy()
 

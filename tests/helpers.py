@@ -12,15 +12,26 @@ CASES = ROOT / "cases"
 POLYESTER = [5.8238e6, -66.701e6, 1006.6e6, -1294.2e6, 13367e6]
 
 
-def uniform_system(terms: dict, q=(1.01, 0.0, 0.0), v=(0.0, 0.0, 0.0), z=-20.0, fluid=None,
-                   degree=1, depth=90.0):
+def uniform_system(
+    terms: dict, q=(1.01, 0.0, 0.0), v=(0.0, 0.0, 0.0), z=-20.0, fluid=None, degree=1, depth=90.0
+):
     """A one-element line with a uniform state (r = (q_x s, 0, z), v, q)."""
     from fem_mooring.laws import make_law
     from fem_mooring.line import EndSpec, LineSpec
     from fem_mooring.system import CableSystem, Environment
 
-    spec = LineSpec("l", 1.0, 1, make_law("linear", EA=1e6), 2.0, 0.1, 2000.0, terms,
-                    EndSpec("fixed", np.zeros(3)), EndSpec("fixed", np.array([1.0, 0, 0])))
+    spec = LineSpec(
+        "l",
+        1.0,
+        1,
+        make_law("linear", EA=1e6),
+        2.0,
+        0.1,
+        2000.0,
+        terms,
+        EndSpec("fixed", np.zeros(3)),
+        EndSpec("fixed", np.array([1.0, 0, 0])),
+    )
     s = CableSystem([spec], degree=degree, env=Environment(depth=depth), fluid=fluid)
     X = s.u.x.array.reshape(-1, 9)
     nodes = s.line_nodes[0].ravel()

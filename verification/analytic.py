@@ -37,14 +37,16 @@ def elastic_catenary(xf: float, zf: float, length: float, ea: float, w: float):
         else:
             va = v - w * length
             x = h / w * (math.asinh(v / h) - math.asinh(va / h)) + h * length / ea
-            z = h / w * (math.sqrt(1 + (v / h) ** 2) - math.sqrt(1 + (va / h) ** 2)) + (
-                v * length - w * length**2 / 2
-            ) / ea
+            z = (
+                h / w * (math.sqrt(1 + (v / h) ** 2) - math.sqrt(1 + (va / h) ** 2))
+                + (v * length - w * length**2 / 2) / ea
+            )
         return [x - xf, z - zf]
 
     h0 = max(w * length / 4, 1.0)
-    sol, info, ier, msg = fsolve(eqs, [h0, w * zf + 0.5 * w * length * 0.5], full_output=True,
-                                 xtol=1e-13)
+    sol, info, ier, msg = fsolve(
+        eqs, [h0, w * zf + 0.5 * w * length * 0.5], full_output=True, xtol=1e-13
+    )
     if ier != 1:
         raise RuntimeError(f"catenary: {msg}")
     h, v = abs(sol[0]), sol[1]

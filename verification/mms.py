@@ -118,7 +118,9 @@ CASES = {
                 },
             },
             fluid=Fluid(
-                density=1025.0, current=(0.7, -0.4, 0.3), oscillation=(0.3, 0.1, -0.2),
+                density=1025.0,
+                current=(0.7, -0.4, 0.3),
+                oscillation=(0.3, 0.1, -0.2),
                 frequency=3.0,
             ),
             solution="seabed",
@@ -172,16 +174,24 @@ class Manufactured:
 def build(case: Case, degree: int, elements: int) -> tuple[CableSystem, Manufactured]:
     """The cable system of a case with its manufactured source and exact end motion."""
     m = Manufactured(case)
-    ends = [
-        EndSpec("motion", velocity_expr=m.velocity, position_expr=m.position) for _ in range(2)
-    ]
+    ends = [EndSpec("motion", velocity_expr=m.velocity, position_expr=m.position) for _ in range(2)]
     spec = LineSpec(
-        name=case.name, length=LENGTH, elements=elements, law=_law(case.law), gamma0=GAMMA0,
-        diameter=0.03, density=3000.0, terms=case.terms, start=ends[0], end=ends[1],
+        name=case.name,
+        length=LENGTH,
+        elements=elements,
+        law=_law(case.law),
+        gamma0=GAMMA0,
+        diameter=0.03,
+        density=3000.0,
+        terms=case.terms,
+        start=ends[0],
+        end=ends[1],
         source=m.source,
     )
     sysm = CableSystem(
-        [spec], degree=degree, env=Environment(g=9.81, rho=case.fluid.density, depth=case.depth),
+        [spec],
+        degree=degree,
+        env=Environment(g=9.81, rho=case.fluid.density, depth=case.depth),
         fluid=case.fluid,
     )
     return sysm, m
@@ -217,8 +227,15 @@ def spatial_cfl(degree: int) -> float:
 
 
 def solve(
-    case: Case, degree: int, elements: int, *, t_end: float = 0.25, ts_type: str = "rk",
-    cfl: float | None = None, dt: float | None = None, options: dict | None = None,
+    case: Case,
+    degree: int,
+    elements: int,
+    *,
+    t_end: float = 0.25,
+    ts_type: str = "rk",
+    cfl: float | None = None,
+    dt: float | None = None,
+    options: dict | None = None,
 ) -> dict:
     """One manufactured run; returns its record (errors, dofs, steps, wall time).
 
@@ -236,8 +253,14 @@ def solve(
     wall = time.perf_counter() - t0
     er, ev = errors(sysm, m, x, t_end)
     return {
-        "case": case.name, "degree": degree, "elements": elements, "error_r": er,
-        "error_v": ev, "dofs": sysm.size, "steps": integ.steps, "wall_time_s": wall,
+        "case": case.name,
+        "degree": degree,
+        "elements": elements,
+        "error_r": er,
+        "error_v": ev,
+        "dofs": sysm.size,
+        "steps": integ.steps,
+        "wall_time_s": wall,
         "ts_type": integ.ts_type,
     }
 
@@ -287,16 +310,28 @@ TEMPORAL = {
 
 
 def temporal_study(
-    schemes=None, steps=(20, 40, 80, 160), case: str = "tension_linear", degree: int = 6,
-    elements: int = 8, t_end: float = 0.1, progress=None,
+    schemes=None,
+    steps=(20, 40, 80, 160),
+    case: str = "tension_linear",
+    degree: int = 6,
+    elements: int = 8,
+    t_end: float = 0.1,
+    progress=None,
 ) -> list[dict]:
     """Errors against dt at fixed high spatial resolution, for every offered integrator."""
     out = []
     for label in schemes or TEMPORAL:
         ts_type, opts, order = TEMPORAL[label]
         for n in steps:
-            rec = solve(CASES[case], degree, elements, t_end=t_end, ts_type=ts_type,
-                        dt=t_end / n, options=dict(opts))
+            rec = solve(
+                CASES[case],
+                degree,
+                elements,
+                t_end=t_end,
+                ts_type=ts_type,
+                dt=t_end / n,
+                options=dict(opts),
+            )
             rec.update(case=f"{case}:{label}", scheme=label, expected=order, dt=t_end / n)
             out.append(rec)
             if progress:
@@ -307,14 +342,18 @@ def temporal_study(
 def format_table(records: list[dict], key: str = "elements") -> str:
     """Plain-text table of errors and observed orders."""
     col = "N" if key == "elements" else "dt"
-    lines = [f"{'case':40s} {'P':>2s} {col:>8s} {'error_r':>10s} {'rate_r':>6s} "
-             f"{'error_v':>10s} {'rate_v':>6s}"]
+    lines = [
+        f"{'case':40s} {'P':>2s} {col:>8s} {'error_r':>10s} {'rate_r':>6s} "
+        f"{'error_v':>10s} {'rate_v':>6s}"
+    ]
     for r in records:
         rr = "" if r.get("rate_r") is None else f"{r['rate_r']:.2f}"
         rv = "" if r.get("rate_v") is None else f"{r['rate_v']:.2f}"
         kv = f"{r['elements']:d}" if key == "elements" else f"{r['dt']:.2e}"
-        lines.append(f"{r['case']:40s} {r['degree']:2d} {kv:>8s} {r['error_r']:10.3e} "
-                     f"{rr:>6s} {r['error_v']:10.3e} {rv:>6s}")
+        lines.append(
+            f"{r['case']:40s} {r['degree']:2d} {kv:>8s} {r['error_r']:10.3e} "
+            f"{rr:>6s} {r['error_v']:10.3e} {rv:>6s}"
+        )
     return "\n".join(lines)
 
 
@@ -342,14 +381,21 @@ def markdown(records: list[dict]) -> str:
         out.append("")
     temporal = [r for r in records if "scheme" in r]
     if temporal:
-        out.append("| integrator | expected | " + " | ".join(
-            f"Δt = {r['dt']:.2e}" for r in temporal if r["scheme"] == temporal[0]["scheme"]
-        ) + " |")
-        out.append("|---|---|" + "---|" * sum(r["scheme"] == temporal[0]["scheme"]
-                                               for r in temporal))
+        out.append(
+            "| integrator | expected | "
+            + " | ".join(
+                f"Δt = {r['dt']:.2e}" for r in temporal if r["scheme"] == temporal[0]["scheme"]
+            )
+            + " |"
+        )
+        out.append(
+            "|---|---|" + "---|" * sum(r["scheme"] == temporal[0]["scheme"] for r in temporal)
+        )
         for sch in dict.fromkeys(r["scheme"] for r in temporal):
             rs = [r for r in temporal if r["scheme"] == sch]
-            cells = [f"{r['error_v']:.2e}" + ("" if r["rate_v"] is None else
-                                              f" ({r['rate_v']:.2f})") for r in rs]
+            cells = [
+                f"{r['error_v']:.2e}" + ("" if r["rate_v"] is None else f" ({r['rate_v']:.2f})")
+                for r in rs
+            ]
             out.append(f"| {sch} | {rs[0]['expected']} | " + " | ".join(cells) + " |")
     return "\n".join(out)

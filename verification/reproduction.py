@@ -22,8 +22,6 @@ import json
 import sys
 from pathlib import Path
 
-import numpy as np
-
 ROOT = Path(__file__).resolve().parents[1]
 CYCLIC = ROOT / "cases" / "leg_D0_cyclic.toml"
 DECAY = ROOT / "cases" / "leg_D0_decay.toml"
@@ -33,12 +31,26 @@ PERIODS_FID = ",".join(str(p) for p in range(2, 11))
 STUDIES = {
     "decay": (DECAY, ["bodies.0.buoy=D0,D1,D2", "bodies.0.scale_cm2=0.75,1.0,1.25"]),
     "envelope": (CYCLIC, ["bodies.0.buoy=D0,D1,D2", f"lines.line2.end.period={PERIODS}"]),
-    "fidelity": (CYCLIC, ["bodies.0.model=ind,xyz", "bodies.0.buoy=D0,D2",
-                          f"lines.line2.end.period={PERIODS_FID}"]),
-    "sensitivity_cm1": (CYCLIC, ["bodies.0.buoy=D0,D2", "bodies.0.scale_cm1=0.75,1.25",
-                                 f"lines.line2.end.period={PERIODS}"]),
-    "sensitivity_cd1": (CYCLIC, ["bodies.0.buoy=D0,D2", "bodies.0.scale_cd1=0.75,1.25",
-                                 f"lines.line2.end.period={PERIODS}"]),
+    "fidelity": (
+        CYCLIC,
+        ["bodies.0.model=ind,xyz", "bodies.0.buoy=D0,D2", f"lines.line2.end.period={PERIODS_FID}"],
+    ),
+    "sensitivity_cm1": (
+        CYCLIC,
+        [
+            "bodies.0.buoy=D0,D2",
+            "bodies.0.scale_cm1=0.75,1.25",
+            f"lines.line2.end.period={PERIODS}",
+        ],
+    ),
+    "sensitivity_cd1": (
+        CYCLIC,
+        [
+            "bodies.0.buoy=D0,D2",
+            "bodies.0.scale_cd1=0.75,1.25",
+            f"lines.line2.end.period={PERIODS}",
+        ],
+    ),
 }
 
 
@@ -157,12 +169,17 @@ def findings(out: Path, peaks: dict) -> dict:
                 return _f(r, k)
         return float("nan")
 
-    surge_max = {b: max((get(b, tp, "surge_amplitude"), tp) for tp in range(1, 11))
-                 for b in ("D0", "D1", "D2")}
+    surge_max = {
+        b: max((get(b, tp, "surge_amplitude"), tp) for tp in range(1, 11))
+        for b in ("D0", "D1", "D2")
+    }
     res["surge_peak"] = {b: {"amplitude_m": v[0], "T_p": v[1]} for b, v in surge_max.items()}
     res["surge_amplified_all"] = all(v[0] > 2.5 * 0.5 for v in surge_max.values())
-    res["slack_points"] = [f"{r['buoy']} T_p={r['period']}" for r in env
-                           if r.get("slack_line1") == "True" or r.get("slack_line2") == "True"]
+    res["slack_points"] = [
+        f"{r['buoy']} T_p={r['period']}"
+        for r in env
+        if r.get("slack_line1") == "True" or r.get("slack_line2") == "True"
+    ]
     ranges = {}
     for b in ("D0", "D1", "D2"):
         ranges[b] = [get(b, tp, "tension_range_C") for tp in range(2, 11)]

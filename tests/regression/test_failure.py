@@ -10,10 +10,22 @@ from tests.helpers import CASES, ROOT
 
 def test_cfl_violation_is_diagnosed_and_partial_results_kept(tmp_path):
     out = tmp_path / "o"
-    cmd = [sys.executable, "-m", "fem_mooring", "run", str(CASES / "line2_cyclic.toml"),
-           "--set", "time.t_end=5", "--set", "time.cfl=4.0", "--out", str(out)]
-    p = subprocess.run(cmd, capture_output=True, text=True, env={"PYTHONPATH": str(ROOT),
-                                                                 "PATH": "/usr/bin:/bin"})
+    cmd = [
+        sys.executable,
+        "-m",
+        "fem_mooring",
+        "run",
+        str(CASES / "line2_cyclic.toml"),
+        "--set",
+        "time.t_end=5",
+        "--set",
+        "time.cfl=4.0",
+        "--out",
+        str(out),
+    ]
+    p = subprocess.run(
+        cmd, capture_output=True, text=True, env={"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin"}
+    )
     assert p.returncode == 3, p.stderr[-2000:]
     err = p.stderr
     assert "Traceback" not in err

@@ -15,8 +15,15 @@ from tests.helpers import CASES, ROOT
 
 DATA = Path(__file__).parent / "data" / "leg_D0_cyclic_4s.json"
 SHORT = ["time.periods=1", "lines.line2.end.period=4.0", "time.output_dt=0.02"]
-PINNED = ("T0_B", "T0_C", "tension_range_B", "tension_range_C", "surge_amplitude",
-          "heave_amplitude", "pitch_amplitude")
+PINNED = (
+    "T0_B",
+    "T0_C",
+    "tension_range_B",
+    "tension_range_C",
+    "surge_amplitude",
+    "heave_amplitude",
+    "pitch_amplitude",
+)
 # named tolerances
 TOL_STATIC = 1e-6  # coupled statics converge to 1e-6 of the net buoyancy
 TOL_DYNAMIC = 1e-4  # same explicit step sequence, round-off only
@@ -36,9 +43,18 @@ def test_leg_summary_pinned(tmp_path):
         assert got[k] == pytest.approx(ref[k], rel=TOL_STATIC), k
     for k in PINNED[2:]:
         assert got[k] == pytest.approx(ref[k], rel=TOL_DYNAMIC), k
-    for k in ("tension_range_B", "tension_range_C", "surge_amplitude", "heave_amplitude",
-              "pitch_amplitude", "phase_x", "slack_line1", "slack_line2", "steps",
-              "wall_time_s"):
+    for k in (
+        "tension_range_B",
+        "tension_range_C",
+        "surge_amplitude",
+        "heave_amplitude",
+        "pitch_amplitude",
+        "phase_x",
+        "slack_line1",
+        "slack_line2",
+        "steps",
+        "wall_time_s",
+    ):
         assert k in got
     assert (tmp_path / "leg.png").exists()
 
@@ -54,15 +70,19 @@ def test_static_pretension_matches_reference_layout(tmp_path):
 def _transformed(tmp, f, direction):
     """The leg with every point mapped by f (a rotation or mirror about the anchor's z)."""
     A, B, C = (np.array(p) for p in ([0.0, 0.0, -90.0], [20.0, 0.0, -35.0], [200.0, 0.0, -5.0]))
+
     def fmt(p, mapped=True):
         return "[" + ", ".join(f"{v:.12g}" for v in (f(p) if mapped else p)) + "]"
 
-    return short_summary(tmp, [
-        f"lines.line1.start.position={fmt(A)}",
-        f"bodies.0.attachment_position={fmt(B)}",
-        f'lines.line2.end={{type = "circle", center = {fmt(C)}, amplitude = 0.5, '
-        f'period = 4.0, ramp_periods = 2.0, direction = {fmt(direction, False)}}}',
-    ])
+    return short_summary(
+        tmp,
+        [
+            f"lines.line1.start.position={fmt(A)}",
+            f"bodies.0.attachment_position={fmt(B)}",
+            f'lines.line2.end={{type = "circle", center = {fmt(C)}, amplitude = 0.5, '
+            f"period = 4.0, ramp_periods = 2.0, direction = {fmt(direction, False)}}}",
+        ],
+    )
 
 
 def test_mirrored_and_rotated_leg_give_same_tensions(tmp_path):
@@ -73,19 +93,21 @@ def test_mirrored_and_rotated_leg_give_same_tensions(tmp_path):
     for other in (mirror, rot):
         for k in ("T0_B", "T0_C"):
             assert other[k] == pytest.approx(base[k], rel=TOL_STATIC), k
-        for k in ("tension_range_B", "tension_range_C", "heave_amplitude",
-                  "pitch_amplitude"):
+        for k in ("tension_range_B", "tension_range_C", "heave_amplitude", "pitch_amplitude"):
             assert other[k] == pytest.approx(base[k], rel=TOL_DYNAMIC), k
 
 
 def test_reversed_line_direction_gives_same_tensions(tmp_path):
     base = short_summary(tmp_path / "a")
-    rev = short_summary(tmp_path / "b", [
-        'lines.line2.start={type = "circle", center = [200.0, 0.0, -5.0], amplitude = 0.5, '
-        'period = 4.0, ramp_periods = 2.0}',
-        'lines.line2.end={type = "body", body = "buoy", point = 0}',
-        'analysis.points={B = "line1.end", C = "line2.start"}',
-    ])
+    rev = short_summary(
+        tmp_path / "b",
+        [
+            'lines.line2.start={type = "circle", center = [200.0, 0.0, -5.0], amplitude = 0.5, '
+            "period = 4.0, ramp_periods = 2.0}",
+            'lines.line2.end={type = "body", body = "buoy", point = 0}',
+            'analysis.points={B = "line1.end", C = "line2.start"}',
+        ],
+    )
     for k in ("T0_B", "T0_C"):
         assert rev[k] == pytest.approx(base[k], rel=1e-6), k
     for k in ("tension_range_B", "tension_range_C", "surge_amplitude"):
@@ -118,16 +140,25 @@ def test_energy_bounded_across_the_joint():
     """Decay test with drag, added mass and damping off: E(t) never grows, decays only by
     the flux dissipation (measured: relative decay 2e-4 over 20 s at P = 4)."""
     from fem_mooring.coupling import Attachment, CoupledStatics, CoupledSystem
-    from fem_mooring.runner import (build_bodies, build_system, initial_coupled_state,
-                                    set_initial_velocities)
+    from fem_mooring.runner import (
+        build_bodies,
+        build_system,
+        initial_coupled_state,
+        set_initial_velocities,
+    )
     from fem_mooring.statics import StaticSolver, initial_guess
     from fem_mooring.timestepping import Integrator
 
-    sc = load(CASES / "leg_D0_decay.toml", [
-        "bodies.0.model=none", "materials.polyester.damping=0.0",
-        'lines.line1.terms=["tension", "gravity"]', 'lines.line2.terms=["tension", "gravity"]',
-        "time.t_end=20.0",
-    ])
+    sc = load(
+        CASES / "leg_D0_decay.toml",
+        [
+            "bodies.0.model=none",
+            "materials.polyester.damping=0.0",
+            'lines.line1.terms=["tension", "gravity"]',
+            'lines.line2.terms=["tension", "gravity"]',
+            "time.t_end=20.0",
+        ],
+    )
     cab = build_system(sc)
     dyn = CoupledSystem(cab, build_bodies(sc), [Attachment(*a) for a in sc.attachments])
     x0 = initial_coupled_state(sc, dyn, initial_guess(cab))
@@ -135,8 +166,9 @@ def test_energy_bounded_across_the_joint():
     x0 = CoupledStatics(dyn, StaticSolver(cab)).solve(x0)
     set_initial_velocities(sc, dyn, x0)
     energies = []
-    Integrator(dyn, cfl=0.5).run(x0, 0.0, np.linspace(0, 20, 201)[1:],
-                                 lambda t, x: energies.append(_energy(sc, dyn, x)))
+    Integrator(dyn, cfl=0.5).run(
+        x0, 0.0, np.linspace(0, 20, 201)[1:], lambda t, x: energies.append(_energy(sc, dyn, x))
+    )
     e = np.array(energies)
     kin0 = 0.5 * dyn.bodies[0].mass * 1.0  # the initial surge kinetic energy scale [J]
     assert np.all(e - e[0] <= 1e-6 * kin0)  # never grows beyond round-off of the scale
@@ -145,9 +177,23 @@ def test_energy_bounded_across_the_joint():
 
 def test_sweep_resumes_and_records_failures(tmp_path):
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    cmd = [sys.executable, "-m", "fem_mooring", "sweep", str(CASES / "leg_D0_cyclic.toml"),
-           "--grid", "lines.line2.end.period=2,3", "--grid", "time.cfl=0.5,5.0",
-           "--set", "time.periods=0.5", "--workers", "2", "--out", str(tmp_path)]
+    cmd = [
+        sys.executable,
+        "-m",
+        "fem_mooring",
+        "sweep",
+        str(CASES / "leg_D0_cyclic.toml"),
+        "--grid",
+        "lines.line2.end.period=2,3",
+        "--grid",
+        "time.cfl=0.5,5.0",
+        "--set",
+        "time.periods=0.5",
+        "--workers",
+        "2",
+        "--out",
+        str(tmp_path),
+    ]
     p = subprocess.run(cmd, capture_output=True, text=True, env=env)
     assert p.returncode == 0, p.stderr[-3000:]
     rows = (tmp_path / "envelope.csv").read_text().splitlines()
@@ -165,10 +211,20 @@ def test_sweep_resumes_and_records_failures(tmp_path):
 
 
 def test_bad_set_key_exits_2(tmp_path):
-    cmd = [sys.executable, "-m", "fem_mooring", "run", str(CASES / "leg_D0_cyclic.toml"),
-           "--set", "bodies.0.colour=red", "--out", str(tmp_path)]
-    p = subprocess.run(cmd, capture_output=True, text=True,
-                       env={**os.environ, "PYTHONPATH": str(ROOT)})
+    cmd = [
+        sys.executable,
+        "-m",
+        "fem_mooring",
+        "run",
+        str(CASES / "leg_D0_cyclic.toml"),
+        "--set",
+        "bodies.0.colour=red",
+        "--out",
+        str(tmp_path),
+    ]
+    p = subprocess.run(
+        cmd, capture_output=True, text=True, env={**os.environ, "PYTHONPATH": str(ROOT)}
+    )
     assert p.returncode == 2 and "bodies[0].colour" in p.stderr
     assert "Traceback" not in p.stderr
 

@@ -11,8 +11,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fem_mooring.scene import load
 from fem_mooring.runner import run_scene
+from fem_mooring.scene import load
 from tests.helpers import CASES
 
 DATA = Path(__file__).parent / "data" / "line2_cyclic_10s.json"
@@ -28,9 +28,13 @@ def summary_of(tmp: Path) -> dict:
     s = run_scene(load(CASES / "line2_cyclic.toml", SETS), tmp, log=lambda *a: None)
     ln = s["lines"]["line2"]
     return {
-        "T0_start": ln["T0_start"], "T0_end": ln["T0_end"],
-        "tension_range_end": ln["tension_range_end"], "tension_max": ln["tension_max"],
-        "tension_min": ln["tension_min"], "steps": s["steps"], "dofs": s["dofs"],
+        "T0_start": ln["T0_start"],
+        "T0_end": ln["T0_end"],
+        "tension_range_end": ln["tension_range_end"],
+        "tension_max": ln["tension_max"],
+        "tension_min": ln["tension_min"],
+        "steps": s["steps"],
+        "dofs": s["dofs"],
     }
 
 

@@ -193,9 +193,9 @@ def test_release_from_rest(theta):
     a1, a2 = RHO * D0.volume * D0.c_m1, RHO * D0.volume * D0.c_m2
     e_k = np.array([math.sin(theta), 0, math.cos(theta)])
     e_i = np.array([math.cos(theta), 0, -math.sin(theta)])
-    expected = net * math.cos(theta) / (D0.mass + a2) * e_k - net * math.sin(theta) / (
-        D0.mass + a1
-    ) * e_i
+    expected = (
+        net * math.cos(theta) / (D0.mass + a2) * e_k - net * math.sin(theta) / (D0.mass + a1) * e_i
+    )
     np.testing.assert_allclose(scipy_r(b).T @ du[7:10], expected, rtol=1e-12, atol=1e-12)
     np.testing.assert_allclose(du[np.r_[0:7, 10:13]], 0.0, atol=1e-15)
     if theta == 0.0:

@@ -77,7 +77,7 @@ def test_coupled_jacobian_matches_finite_differences():
     c = CoupledSystem(cab, build_bodies(sc), [Attachment(*a) for a in sc.attachments])
     x = initial_coupled_state(sc, c, initial_guess(cab))
     rng = np.random.default_rng(3)
-    x[c.nc + 7:c.nc + 13] += rng.standard_normal(6) * 0.1  # moving, rotating body
+    x[c.nc + 7 : c.nc + 13] += rng.standard_normal(6) * 0.1  # moving, rotating body
     xd = rng.standard_normal(x.size) * 0.01
     J = c.create_jacobian()
     c.ijacobian(0.3, x, xd, 10.0, J)

@@ -24,9 +24,14 @@ def test_polynomial_law_monotonic_and_tangent_matches_difference():
     np.testing.assert_allclose(k, fd, rtol=1e-6)
 
 
-@pytest.mark.parametrize("name,kw", [("linear", {"EA": 1e6}),
-                                     ("viscoelastic", {"EA": 1e6, "damping": 10.0}),
-                                     ("polynomial", {"coefficients": POLYESTER})])
+@pytest.mark.parametrize(
+    "name,kw",
+    [
+        ("linear", {"EA": 1e6}),
+        ("viscoelastic", {"EA": 1e6, "damping": 10.0}),
+        ("polynomial", {"coefficients": POLYESTER}),
+    ],
+)
 def test_every_law_is_zero_in_compression_and_never_negative(name, kw):
     law = make_law(name, **kw)
     assert law.tension_np(-0.01) == 0.0

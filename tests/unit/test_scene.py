@@ -2,9 +2,9 @@
 
 import subprocess
 import sys
-import tomllib
 
 import pytest
+import tomllib
 
 from fem_mooring.errors import SceneError
 from fem_mooring.scene import apply_overrides, load, parse
@@ -42,8 +42,10 @@ def test_overrides_by_index_and_name():
         (["lines.0.elements=2.5"], "lines[0].elements"),
         (["discretisation.degree=0"], "discretisation.degree"),
         (["discretisation.degree=11"], "discretisation.degree"),
-        (['materials.polyester.law="linear"', "materials.polyester.damping=0"],
-         "materials.polyester.coefficients"),
+        (
+            ['materials.polyester.law="linear"', "materials.polyester.damping=0"],
+            "materials.polyester.coefficients",
+        ),
         (["materials.polyester.gamma0=0"], "materials.polyester.gamma0"),
         (["materials.polyester.diameter=-0.1"], "materials.polyester.diameter"),
         (["materials.polyester.coefficients=[0.0, 1.0]"], "materials.polyester.coefficients[0]"),
@@ -66,8 +68,14 @@ def test_bad_values_name_their_field(sets, field):
 
 
 def test_linear_law_needs_ea_and_error_states_range():
-    msg = bad(['materials.polyester.law="linear"', "materials.polyester.damping=0",
-               "materials.polyester.coefficients=0"], "materials.polyester.coefficients")
+    msg = bad(
+        [
+            'materials.polyester.law="linear"',
+            "materials.polyester.damping=0",
+            "materials.polyester.coefficients=0",
+        ],
+        "materials.polyester.coefficients",
+    )
     assert "EA" in msg
 
 
@@ -85,10 +93,24 @@ def test_malformed_toml(tmp_path):
 
 
 def test_cli_bad_input_exits_2_without_traceback(tmp_path):
-    cmd = [sys.executable, "-m", "fem_mooring", "run", str(CASES / "line2_cyclic.toml"),
-           "--set", "lines.0.elements=-3", "--out", str(tmp_path / "o")]
-    p = subprocess.run(cmd, capture_output=True, text=True, cwd=tmp_path,
-                       env={"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin"})
+    cmd = [
+        sys.executable,
+        "-m",
+        "fem_mooring",
+        "run",
+        str(CASES / "line2_cyclic.toml"),
+        "--set",
+        "lines.0.elements=-3",
+        "--out",
+        str(tmp_path / "o"),
+    ]
+    p = subprocess.run(
+        cmd,
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+        env={"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin"},
+    )
     assert p.returncode == 2
     assert "lines[0].elements" in p.stderr and "Traceback" not in p.stderr
     assert len([ln for ln in p.stderr.splitlines() if ln.startswith("fem-mooring")]) == 1

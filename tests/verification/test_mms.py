@@ -24,8 +24,7 @@ def test_spatial_order(case, degree):
 
 @pytest.mark.slow
 @pytest.mark.parametrize("degree", [4, 5, 6])
-@pytest.mark.parametrize("case", ["tension_linear", "tension_polynomial_viscoelastic",
-                                  "all_terms"])
+@pytest.mark.parametrize("case", ["tension_linear", "tension_polynomial_viscoelastic", "all_terms"])
 def test_spatial_order_high_degree(case, degree):
     # P = 6 reaches the round-off floor (~1e-13 in r) at N = 32: stop at N = 16 there
     meshes = (4, 8, 16, 32) if degree < 6 else (2, 4, 8, 16)
@@ -37,8 +36,9 @@ def test_spatial_order_high_degree(case, degree):
 @pytest.mark.parametrize("scheme", ["ssp-rks3", "rk-3bs", "bdf-2", "theta-cn", "beuler"])
 def test_temporal_order(scheme):
     order = mms.TEMPORAL[scheme][2]
-    recs = mms.temporal_study([scheme], steps=(20, 40, 80), case="tension_linear", degree=6,
-                              elements=8, t_end=0.1)
+    recs = mms.temporal_study(
+        [scheme], steps=(20, 40, 80), case="tension_linear", degree=6, elements=8, t_end=0.1
+    )
     for r in recs[1:]:
         assert r["rate_v"] == pytest.approx(order, abs=0.3), recs
 
@@ -51,14 +51,12 @@ def test_source_is_needed():
     case = mms.CASES["drag"]
     sysm, m = mms.build(case, 2, 8)
     x0 = mms.initial_state(sysm, m)
-    x = Integrator(sysm, ts_type="rk", cfl=0.2, options={"ts_rk_type": "5dp"}).run(
-        x0, 0.0, [0.25])
+    x = Integrator(sysm, ts_type="rk", cfl=0.2, options={"ts_rk_type": "5dp"}).run(x0, 0.0, [0.25])
     good = mms.errors(sysm, m, x, 0.25)[1]
     line = sysm.lines[0]
     source = m.source(sysm, line)  # includes the drag force
     line.spec.source = lambda system, ln: source
     line.terms = []  # the discrete form loses drag
     sysm._build_forms()
-    x = Integrator(sysm, ts_type="rk", cfl=0.2, options={"ts_rk_type": "5dp"}).run(
-        x0, 0.0, [0.25])
+    x = Integrator(sysm, ts_type="rk", cfl=0.2, options={"ts_rk_type": "5dp"}).run(x0, 0.0, [0.25])
     assert mms.errors(sysm, m, x, 0.25)[1] > 100 * good
