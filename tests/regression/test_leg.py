@@ -138,7 +138,8 @@ def _energy(sc, dyn, x):
 
 def test_energy_bounded_across_the_joint():
     """Decay test with drag, added mass and damping off: E(t) never grows, decays only by
-    the flux dissipation (measured: relative decay 2e-4 over 20 s at P = 4)."""
+    the flux dissipation.  Measured (P = 4, SSP-RK3 at CFL 0.5, 20 s): E(t) ≤ E(0) at every
+    output, loss 0.081 J = 5.6e-5 of the initial surge kinetic energy ½ m v_x² = 1450 J."""
     from fem_mooring.coupling import Attachment, CoupledStatics, CoupledSystem
     from fem_mooring.runner import (
         build_bodies,
@@ -172,7 +173,7 @@ def test_energy_bounded_across_the_joint():
     e = np.array(energies)
     kin0 = 0.5 * dyn.bodies[0].mass * 1.0  # the initial surge kinetic energy scale [J]
     assert np.all(e - e[0] <= 1e-6 * kin0)  # never grows beyond round-off of the scale
-    assert 0.0 <= (e[0] - e[-1]) / kin0 < 0.05
+    assert 0.0 <= (e[0] - e[-1]) / kin0 < 1e-3
 
 
 def test_sweep_resumes_and_records_failures(tmp_path):
