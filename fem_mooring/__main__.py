@@ -2,4 +2,6 @@
 
 from .cli import main
 
-raise SystemExit(main())
+# mpi4py.futures workers import the main module under another name: run only as __main__
+if __name__ == "__main__":
+    raise SystemExit(main())

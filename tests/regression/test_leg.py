@@ -211,6 +211,45 @@ def test_sweep_resumes_and_records_failures(tmp_path):
     assert ok.stat().st_mtime_ns == stamp  # the complete point was not rerun
 
 
+def test_sweep_under_mpi(tmp_path):
+    """``mpiexec -n 2 python -m mpi4py.futures -m fem_mooring sweep ... --executor mpi``."""
+    mpiexec = "/usr/bin/mpiexec"
+    if not Path(mpiexec).exists():
+        pytest.skip("mpiexec not installed")
+    env = {
+        **os.environ,
+        "PYTHONPATH": str(ROOT),
+        "OMPI_ALLOW_RUN_AS_ROOT": "1",
+        "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1",
+    }
+    cmd = [
+        mpiexec,
+        "-n",
+        "2",
+        sys.executable,
+        "-m",
+        "mpi4py.futures",
+        "-m",
+        "fem_mooring",
+        "sweep",
+        str(CASES / "leg_D0_cyclic.toml"),
+        "--grid",
+        "lines.line2.end.period=2,3",
+        "--set",
+        "time.periods=0.25",
+        "--executor",
+        "mpi",
+        "--out",
+        str(tmp_path),
+    ]
+    p = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=300)
+    assert p.returncode == 0, p.stderr[-3000:]
+    rows = (tmp_path / "envelope.csv").read_text().splitlines()
+    assert len(rows) == 3
+    for d in ("period=2", "period=3"):
+        assert json.loads((tmp_path / d / "summary.json").read_text())["complete"]
+
+
 def test_bad_set_key_exits_2(tmp_path):
     cmd = [
         sys.executable,
