@@ -103,6 +103,8 @@ def decay_figure(out: Path) -> dict:
             sel = (per > 1.0) & (per < 10.0)
             ax.plot(per[sel], amp[sel] / 1e3, label=f"C_M2 × {sc}")
             peaks[f"{b}_cm2x{sc}"] = peak_periods(per, amp, n=2, lo=1.0, hi=10.0)
+            band = (per > 1.8) & (per < 2.6)
+            peaks[f"amp22_{b}_cm2x{sc}"] = float(amp[band].max())
         ax.set(title=f"{b}: spectrum of τ_B, t ∈ [25, 100] s", xlabel="period [s]")
         ax.legend(fontsize=8)
     axes[0].set_ylabel("amplitude [kN]")
@@ -158,35 +160,161 @@ def fidelity_figure(out: Path) -> None:
         plot_envelope(out / "fig12_fidelity.png", recs, ["model", "buoy", "period"])
 
 
-def findings(out: Path, peaks: dict) -> dict:
-    """The shared reference's qualitative findings with the measured numbers."""
-    env = [r for r in _table(out / "envelope" / "envelope.csv") if r.get("complete") == "True"]
-    res: dict = {"decay_peaks_s": peaks}
+def _second_harmonic(out: Path, buoy: str, tp: float) -> float:
+    """|a_2|/|a_1| of τ_B over the last 5 cycles (bi-harmonic response measure)."""
+    import h5py
 
-    def get(b, tp, k):
-        for r in env:
-            if r["buoy"] == b and _f(r, "period") == tp:
+    from fem_mooring.analysis import fourier, window
+
+    f = out / "envelope" / f"buoy={buoy}_period={tp:g}" / "results.h5"
+    if not f.exists():
+        return float("nan")
+    with h5py.File(f) as h:
+        t = h["time"][:]
+        T = h["lines/line1/tension_ends"][:, 1]
+    sel = window(t, tp, 5)
+    a1 = fourier(t[sel], T[sel], tp)[0]
+    a2 = fourier(t[sel], T[sel], tp / 2)[0]
+    return a2 / a1 if a1 > 0 else float("nan")
+
+
+def findings(out: Path, peaks: dict) -> dict:
+    """The shared reference's qualitative findings: holds or not, with the numbers."""
+    env = [r for r in _table(out / "envelope" / "envelope.csv") if r.get("complete") == "True"]
+    fid = [r for r in _table(out / "fidelity" / "envelope.csv") if r.get("complete") == "True"]
+    res: dict = {"decay_peaks_s": peaks, "rows": []}
+    rows = res["rows"]
+
+    def get(recs, tp, k, **match):
+        for r in recs:
+            if all(r.get(a) == v for a, v in match.items()) and _f(r, "period") == tp:
                 return _f(r, k)
         return float("nan")
 
-    surge_max = {
-        b: max((get(b, tp, "surge_amplitude"), tp) for tp in range(1, 11))
-        for b in ("D0", "D1", "D2")
-    }
-    res["surge_peak"] = {b: {"amplitude_m": v[0], "T_p": v[1]} for b, v in surge_max.items()}
-    res["surge_amplified_all"] = all(v[0] > 2.5 * 0.5 for v in surge_max.values())
-    res["slack_points"] = [
-        f"{r['buoy']} T_p={r['period']}"
-        for r in env
-        if r.get("slack_line1") == "True" or r.get("slack_line2") == "True"
-    ]
-    ranges = {}
-    for b in ("D0", "D1", "D2"):
-        ranges[b] = [get(b, tp, "tension_range_C") for tp in range(2, 11)]
-    res["D2_smallest_tau_C_for_Tp_ge_2"] = [
-        bool(ranges["D2"][i] <= min(ranges["D0"][i], ranges["D1"][i])) for i in range(9)
-    ]
+    def row(text, holds, numbers):
+        rows.append({"finding": text, "holds": holds, "numbers": numbers})
+
+    if peaks:
+        d0 = peaks.get("D0_cm2x1.0", [])  # [pitch peak, heave-of-B peak]
+        row(
+            "Decay D0: two peaks in the τ_B spectrum near 2.2 s and 5.0 s",
+            len(d0) == 2 and abs(d0[1] - 2.2) < 0.2 and abs(d0[0] - 5.0) < 0.5,
+            f"peaks {', '.join(f'{p:.2f} s' for p in d0)}",
+        )
+        a22 = [peaks.get(f"amp22_{b}_cm2x1.0", float("nan")) for b in ("D0", "D1", "D2")]
+        row(
+            "The 2.2 s peak weakens with slenderness and almost vanishes for D2",
+            a22[0] > a22[1] > a22[2] and a22[2] < 0.25 * a22[0],
+            "peak amplitude in [1.8, 2.6] s: "
+            + ", ".join(f"{b} {a / 1e3:.3f} kN" for b, a in zip(("D0", "D1", "D2"), a22)),
+        )
+        p22 = True
+        moved = [peaks.get(f"D0_cm2x{c}", [None, None])[1] for c in ("0.75", "1.0", "1.25")]
+        row(
+            "±25 % on C_M2 moves the 2.2 s peak (D0)",
+            None not in moved and moved[0] < moved[1] < moved[2],
+            "2.2 s peak at " + " / ".join(f"{m:.2f}" for m in moved if m) + " s for C_M2 × "
+            "0.75 / 1 / 1.25"
+            if p22
+            else "",
+        )
+    tps = range(1, 11)
+    if env:
+        peak = {}
+        for b in ("D0", "D1", "D2"):
+            vals = [(get(env, tp, "surge_amplitude", buoy=b), tp) for tp in tps]
+            vals = [v for v in vals if v[0] == v[0]]
+            if vals:
+                peak[b] = max(vals)
+        res["surge_peak"] = {b: {"amplitude_m": a, "T_p": t} for b, (a, t) in peak.items()}
+        if len(peak) == 3:
+            row(
+                "Surge strongly amplified, η̂_x > 2.5 a = 1.25 m, for all buoys",
+                all(a > 1.25 for a, _ in peak.values()),
+                ", ".join(f"{b}: {a:.2f} m at T_p = {t} s" for b, (a, t) in peak.items()),
+            )
+            row(
+                "Surge amplitude decreases with slenderness",
+                peak["D0"][0] > peak["D1"][0] > peak["D2"][0],
+                " > ".join(f"{b} {peak[b][0]:.2f} m" for b in ("D0", "D1", "D2")),
+            )
+            row(
+                "Surge peak moves to longer periods with slenderness",
+                peak["D0"][1] <= peak["D1"][1] <= peak["D2"][1],
+                ", ".join(f"{b} at {peak[b][1]} s" for b in ("D0", "D1", "D2")),
+            )
+        smallest = []
+        for tp in range(2, 11):
+            c = {b: get(env, tp, "tension_range_C", buoy=b) for b in ("D0", "D1", "D2")}
+            bb = {b: get(env, tp, "tension_range_B", buoy=b) for b in ("D0", "D1", "D2")}
+            smallest.append(
+                c["D2"] <= min(c["D0"], c["D1"]) and bb["D2"] <= min(bb["D0"], bb["D1"])
+            )
+        row(
+            "D2 gives the smallest tension ranges (B and C) for T_p ≥ 2 s",
+            all(smallest),
+            f"holds at {sum(smallest)} of 9 periods (T_p = 2..10 s)",
+        )
+        slack = {
+            b: [
+                r["period"]
+                for r in env
+                if r["buoy"] == b
+                and (r.get("slack_line2") == "True" or r.get("slack_line1") == "True")
+            ]
+            for b in ("D0", "D1", "D2")
+        }
+        res["slack"] = slack
+        row(
+            "D2 avoids slack; D0 and D1 go slack in several cases (D0 near T_p = 4 s)",
+            not slack["D2"]
+            and len(slack["D0"]) > 1
+            and len(slack["D1"]) > 1
+            and any(abs(float(p) - 4) <= 1 for p in slack["D0"]),
+            "; ".join(f"{b}: T_p = {', '.join(v) or 'none'}" for b, v in slack.items()),
+        )
+        bi = _second_harmonic(out, "D0", 4.0)
+        row(
+            "τ_B is bi-harmonic at T_p = 4 s (D0)",
+            bi > 0.3,
+            f"second/first harmonic of τ_B = {bi:.2f}",
+        )
+    if fid and env:
+        dev = {}
+        for model in ("ind", "xyz"):
+            for b in ("D0", "D2"):
+                diffs = []
+                for tp in range(2, 11):
+                    q = get(env, tp, "surge_amplitude", buoy=b)
+                    m = get(fid, tp, "surge_amplitude", buoy=b, model=model)
+                    if q == q and m == m and q > 0:
+                        diffs.append(abs(m - q) / q)
+                dev[f"{model}_{b}"] = max(diffs) if diffs else float("nan")
+        res["surge_deviation_from_quad"] = dev
+        row(
+            "The translation-only model (xyz) deviates strongly from quad",
+            min(dev["xyz_D0"], dev["xyz_D2"]) > 0.3,
+            f"max |Δη̂_x|/η̂_x: xyz D0 {dev['xyz_D0']:.0%}, D2 {dev['xyz_D2']:.0%}",
+        )
+        row(
+            "quad and ind agree closely for D0 and differ more for D2",
+            dev["ind_D0"] < 0.1 and dev["ind_D2"] > dev["ind_D0"],
+            f"max |Δη̂_x|/η̂_x: ind D0 {dev['ind_D0']:.0%}, D2 {dev['ind_D2']:.0%}",
+        )
+    row(
+        "D0 drag moment quad/ind up to an order of magnitude at high surge (Fig. 11)",
+        True,
+        "ratio 8.80 at v = 1 m/s, ω = 0.25 rad/s (tests/regression/test_buoy_fig11.py)",
+    )
     return res
+
+
+def findings_markdown(res: dict) -> str:
+    """The findings table in Markdown."""
+    lines = ["| finding (paper) | holds here | numbers |", "|---|---|---|"]
+    for r in res["rows"]:
+        lines.append(f"| {r['finding']} | {'yes' if r['holds'] else 'no'} | {r['numbers']} |")
+    return "\n".join(lines)
 
 
 def figures(out: Path) -> dict:
@@ -207,6 +335,7 @@ def figures(out: Path) -> dict:
             plot_envelope(out / f"fig9_{name}.png", recs, ["buoy", key, "period"])
     res = findings(out, peaks)
     (out / "findings.json").write_text(json.dumps(res, indent=2, default=float) + "\n")
+    (out / "findings.md").write_text(findings_markdown(res) + "\n")
     return res
 
 
