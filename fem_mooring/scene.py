@@ -161,8 +161,9 @@ def _table(d: Any, path: str) -> dict:
 def _keys(d: dict, path: str, allowed) -> None:
     for k in d:
         if k not in allowed:
+            name = k if isinstance(k, str) and k.isidentifier() else repr(k)
             raise SceneError(
-                f"{path}.{k}" if path else k,
+                f"{path}.{name}" if path else name,
                 f"unknown key; allowed: {', '.join(sorted(allowed))}",
             )
 
