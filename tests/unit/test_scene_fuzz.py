@@ -3,8 +3,8 @@ one SceneError that names a field (never another exception)."""
 
 import copy
 import math
-import tomllib
 
+import tomllib
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
