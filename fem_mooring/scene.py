@@ -168,15 +168,25 @@ def _keys(d: dict, path: str, allowed) -> None:
             )
 
 
+_DEFAULTED = object()
+
+
+def _lookup(d, key, path, default):
+    """(field path, value); the value is ``_DEFAULTED`` when the key is absent and optional."""
+    p = f"{path}.{key}" if path else key
+    if key in d:
+        return p, d[key]
+    if default is REQUIRED:
+        raise SceneError(p, "missing (required)")
+    return p, _DEFAULTED
+
+
 def _num(
     d, key, path, lo=-math.inf, hi=math.inf, default=REQUIRED, *, integer=False, lo_open=False
 ):
-    p = f"{path}.{key}" if path else key
-    if key not in d:
-        if default is REQUIRED:
-            raise SceneError(p, "missing (required)")
+    p, v = _lookup(d, key, path, default)
+    if v is _DEFAULTED:
         return default
-    v = d[key]
     if isinstance(v, bool) or not isinstance(v, int | float):
         raise SceneError(p, f"expected a number, got {v!r}")
     if integer and not isinstance(v, int):
@@ -191,12 +201,9 @@ def _num(
 
 
 def _str(d, key, path, allowed=None, default=REQUIRED):
-    p = f"{path}.{key}" if path else key
-    if key not in d:
-        if default is REQUIRED:
-            raise SceneError(p, "missing (required)")
+    p, v = _lookup(d, key, path, default)
+    if v is _DEFAULTED:
         return default
-    v = d[key]
     if not isinstance(v, str):
         raise SceneError(p, f"expected a string, got {v!r}")
     if allowed is not None and v not in allowed:
@@ -205,12 +212,9 @@ def _str(d, key, path, allowed=None, default=REQUIRED):
 
 
 def _vec3(d, key, path, default=REQUIRED):
-    p = f"{path}.{key}" if path else key
-    if key not in d:
-        if default is REQUIRED:
-            raise SceneError(p, "missing (required)")
+    p, v = _lookup(d, key, path, default)
+    if v is _DEFAULTED:
         return default
-    v = d[key]
     if not isinstance(v, list) or len(v) != 3:
         raise SceneError(p, f"expected a list of 3 numbers [m], got {v!r}")
     for i, c in enumerate(v):
