@@ -309,6 +309,30 @@ def findings(out: Path, peaks: dict) -> dict:
     return res
 
 
+def envelope_markdown(rows: list[dict], group: str = "buoy") -> str:
+    """Envelope table (one row per point) in Markdown; ``*`` marks a slack line."""
+    head = (
+        f"| {group} | T_p [s] | η̂_x [m] | η̂_z [m] | θ̂ [deg] | φ̂_x [deg] | τ̂_B [kN] "
+        "| τ̂_C [kN] | slack | wall [s] |"
+    )
+    out = [head, "|" + "---|" * 10]
+    key = lambda r: (r.get(group, ""), _f(r, "period"))
+    for r in sorted(rows, key=key):
+        if r.get("complete") not in ("True", True):
+            out.append(f"| {r.get(group)} | {r.get('period')} | failed: {r.get('failure')} |")
+            continue
+        slack = "line 2" if r.get("slack_line2") == "True" else ""
+        if r.get("slack_line1") == "True":
+            slack = (slack + ", line 1").strip(", ")
+        out.append(
+            f"| {r.get(group)} | {_f(r, 'period'):g} | {_f(r, 'surge_amplitude'):.3f} | "
+            f"{_f(r, 'heave_amplitude'):.3f} | {np.degrees(_f(r, 'pitch_amplitude')):.1f} | "
+            f"{np.degrees(_f(r, 'phase_x')):.0f} | {_f(r, 'tension_range_B') / 1e3:.1f} | "
+            f"{_f(r, 'tension_range_C') / 1e3:.1f} | {slack} | {_f(r, 'wall_time_s'):.0f} |"
+        )
+    return "\n".join(out)
+
+
 def findings_markdown(res: dict) -> str:
     """The findings table in Markdown."""
     lines = ["| finding (paper) | holds here | numbers |", "|---|---|---|"]
@@ -336,6 +360,13 @@ def figures(out: Path) -> dict:
     res = findings(out, peaks)
     (out / "findings.json").write_text(json.dumps(res, indent=2, default=float) + "\n")
     (out / "findings.md").write_text(findings_markdown(res) + "\n")
+    if env:
+        (out / "envelope.md").write_text(envelope_markdown(env) + "\n")
+    fid = _table(out / "fidelity" / "envelope.csv")
+    if fid:
+        for r in fid:
+            r["model_buoy"] = f"{r.get('model')} {r.get('buoy')}"
+        (out / "fidelity.md").write_text(envelope_markdown(fid, "model_buoy") + "\n")
     return res
 
 
