@@ -22,6 +22,8 @@ import json
 import sys
 from pathlib import Path
 
+import numpy as np
+
 ROOT = Path(__file__).resolve().parents[1]
 CYCLIC = ROOT / "cases" / "leg_D0_cyclic.toml"
 DECAY = ROOT / "cases" / "leg_D0_decay.toml"
@@ -64,10 +66,19 @@ def run(out: Path, workers: int, studies: list[str]) -> None:
 
 
 def _table(path: Path) -> list[dict]:
-    if not path.exists():
-        return []
-    with path.open() as fh:
-        return list(csv.DictReader(fh))
+    """A sweep's rows: its envelope.csv, or (sweep still running) its points' summaries."""
+    if path.exists():
+        with path.open() as fh:
+            return list(csv.DictReader(fh))
+    import re
+
+    rows = []
+    for f in sorted(path.parent.glob("*/summary.json")):
+        s = json.loads(f.read_text())
+        row = dict(re.findall(r"([A-Za-z][A-Za-z0-9_]*?)=([^_=]+)(?=_|$)", f.parent.name))
+        row.update({k: str(v) for k, v in s.items() if not isinstance(v, dict | list)})
+        rows.append(row)
+    return rows
 
 
 def _f(r, k):
@@ -316,7 +327,10 @@ def envelope_markdown(rows: list[dict], group: str = "buoy") -> str:
         "| τ̂_C [kN] | slack | wall [s] |"
     )
     out = [head, "|" + "---|" * 10]
-    key = lambda r: (r.get(group, ""), _f(r, "period"))
+
+    def key(r):
+        return (r.get(group, ""), _f(r, "period"))
+
     for r in sorted(rows, key=key):
         if r.get("complete") not in ("True", True):
             out.append(f"| {r.get(group)} | {r.get('period')} | failed: {r.get('failure')} |")
