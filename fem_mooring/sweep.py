@@ -196,6 +196,11 @@ def write_envelope(out: Path, records: list[dict], keys: list[str]) -> None:
         plot_envelope(out / "envelope.png", records, keys)
 
 
+def _true(v) -> bool:
+    """Truth of a value from a summary (bool) or from the CSV table (text)."""
+    return v is True or v == "True"
+
+
 PANELS = [
     ("surge_amplitude", "η̂_x [m]"),
     ("heave_amplitude", "η̂_z [m]"),
@@ -227,11 +232,11 @@ def plot_envelope(path: Path, records: list[dict], keys: list[str]) -> None:
     }
     markers = "osd^v<>p*h"
     for gi, (g, rs) in enumerate(sorted(groups.items())):
-        rs = sorted((r for r in rs if r.get("complete")), key=lambda r: float(r["period"]))
+        rs = sorted((r for r in rs if _true(r.get("complete"))), key=lambda r: float(r["period"]))
         if not rs:
             continue
         tp = [float(r["period"]) for r in rs]
-        slack = [bool(r.get("slack_line1") or r.get("slack_line2")) for r in rs]
+        slack = [_true(r.get("slack_line1")) or _true(r.get("slack_line2")) for r in rs]
         label = ", ".join(g) if g else None
         for ax, (key, ylab) in zip(axes.T.ravel(), PANELS, strict=True):
             y = [float(r.get(key, np.nan)) * scale.get(key, 1.0) for r in rs]
