@@ -4,13 +4,17 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.setup-stamp
 OUT    ?= results
 
-.PHONY: setup demo test verify lint format bench clean
+.PHONY: setup peers demo test verify lint format bench trade clean
 
 setup: $(STAMP)
 
 $(STAMP): pyproject.toml scripts/setup.sh
 	bash scripts/setup.sh
 	@touch $@
+
+# Optional peers for side-by-side comparisons (MoorDyn v2, MoorPy); never the solver.
+peers: setup
+	$(PY) -m pip install -q --disable-pip-version-check -c $(VENV)/constraints.txt -e ".[peers]"
 
 demo: setup
 	$(PY) -m fem_mooring run cases/leg_D0_cyclic.toml --out $(OUT)/demo
@@ -25,6 +29,10 @@ verify: setup
 
 bench: setup
 	$(PY) -m fem_mooring bench cable --json $(OUT)/bench_cable.json
+
+# Work-precision against MoorDyn (installs the peers first); about an hour on 2 cores.
+trade: peers
+	$(PY) -m fem_mooring bench trade --json $(OUT)/bench_trade.json
 
 lint: setup
 	$(VENV)/bin/ruff check fem_mooring buoy verification tests

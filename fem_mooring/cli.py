@@ -5,6 +5,7 @@
     fem-mooring verify mms [--degrees 1,2,3] [--elements 2,4,8,16] [--cases a,b]
                            [--temporal] [--json PATH]
     fem-mooring bench cable [--quick] [--json PATH]
+    fem-mooring bench trade [--periods 5,4] [--repeats 3] [--quick] [--json PATH]
 
 PETSc options (single dash: ``-ts_type bdf -ts_dt 0.01 -snes_monitor``) pass through to
 PETSc unchanged.  Exit codes: 0 success, 2 bad input (one line naming the field),
@@ -88,6 +89,11 @@ def _parser() -> argparse.ArgumentParser:
     c = bs.add_parser("cable", help="Line 2 alone, cyclic fairlead, 50 s")
     c.add_argument("--quick", action="store_true")
     c.add_argument("--json", type=Path, default=None)
+    t = bs.add_parser("trade", help="work-precision of the seed leg, side by side with MoorDyn")
+    t.add_argument("--periods", default="5,4", help="fairlead periods T_p [s]")
+    t.add_argument("--repeats", type=int, default=3, help="timed runs per configuration")
+    t.add_argument("--quick", action="store_true")
+    t.add_argument("--json", type=Path, default=None)
     return p
 
 
@@ -187,6 +193,14 @@ def _verify(args) -> int:
 
 
 def _bench(args) -> int:
+    if args.bench == "trade":
+        from verification import bench_trade
+
+        argv = ["--periods", args.periods, "--repeats", str(args.repeats)]
+        argv += (["--quick"] if args.quick else []) + (
+            ["--json", str(args.json)] if args.json else []
+        )
+        return bench_trade.main(argv) or 0
     from verification import bench_cable
 
     argv = (["--quick"] if args.quick else []) + (["--json", str(args.json)] if args.json else [])

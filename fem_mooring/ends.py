@@ -138,6 +138,7 @@ def circle_motion(
         de = w * (-np.sin(ph) * eh + np.cos(ph) * ez)
         return c + amplitude * rho * e, amplitude * (drho * e + rho * de)
 
+    f.period = float(period)
     return f
 
 

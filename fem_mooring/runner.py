@@ -144,10 +144,12 @@ def run_scene(
     n_out = int(round(ts.t_end / ts.output_dt))
     times = np.linspace(0.0, ts.t_end, n_out + 1)[1:]
     failure = None
+    t_step = time.perf_counter()
     try:
         integ.run(x0, 0.0, times, rec)
     except NumericalFailure as exc:
         failure = exc
+    stepping = time.perf_counter() - t_step
     wall = time.perf_counter() - t_start
     summary = {
         "scene": scene.name,
@@ -160,6 +162,7 @@ def run_scene(
         "degree": system.degree,
         "ts_type": integ.ts_type,
         "wall_time_s": wall,
+        "stepping_time_s": stepping,
         "lines": summarize(rec, window),
     }
     if scene.bodies or scene.analysis.points:

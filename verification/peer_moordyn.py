@@ -1,0 +1,393 @@
+"""The seed leg in MoorDyn v2 (a lumped-mass peer), side by side with fem_mooring.
+
+MoorDyn is an optional extra (``make peers`` or ``pip install moordyn``); it is used for
+comparisons only, never as the solver.  The same :class:`fem_mooring.scene.Scene` is mapped
+to a MoorDyn input file:
+
+==========================  =====================================================================
+fem_mooring                 MoorDyn v2
+==========================  =====================================================================
+polynomial law T(ε)         ``EA`` as a strain–tension lookup table (linear interpolation,
+                            T = 0 for ε ≤ 0), 30 points, MoorDyn's maximum
+internal damping ξ [N s]    ``BA`` = ξ [N s] (MoorDyn's damping force is BA·ε̇)
+γ0, d, C_Mn, C_Dn, C_Dt     ``Mass/m``, ``Diam``, ``Ca``, ``Cd``, ``CdAx``; ``CaAx`` = 0 (no
+                            tangential added mass, as in fem_mooring); the rope's buoyancy
+                            follows from the volume-equivalent ``Diam`` (see below)
+buoy (Table 2)              a ``Free`` body at F: mass m, inertia about F with the rotational
+                            added mass ρ V C_M1 h²/12 folded in (still water: added inertia is
+                            inertia), volume V, ``Ca`` = (C_M1, C_M1, C_M2)
+buoy drag                   ``CdA`` per degree of freedom: C_D1 D h (surge, sway),
+                            C_D2 π D²/4 + C_D3 D h (heave), C_D1 D h⁴/32 (roll, pitch: the
+                            ``ind`` model's moment), C_D3 π D h D³/8·… (yaw, small)
+attachment B                a point attached to the body at (0, 0, z_B)
+fairlead C                  a ``Coupled`` point moved along the same circle and ramp
+==========================  =====================================================================
+
+What cannot be mapped: MoorDyn's body drag acts per degree of freedom on |v_i| v_i, so the
+``quad`` model's coupling between translation and rotation (drag moment from surge through
+the lever arm along the axis, Eqs. 11–13) has no equivalent; the body is closest to the
+``ind`` model with δ = 0, and the comparison with fem_mooring's ``ind`` run is the like-for-
+like one.  MoorDyn's body added mass is translational only, which is why the rotational
+added mass goes into the inertia.  MoorDyn's buoyancy of the rope uses its ``Diam``, so the
+volume-equivalent diameter √(4 γ0 / (π ρ_c)) is given as ``Diam`` and the drag and added
+mass coefficients are rescaled by d_c / d_v (drag) and (d_c / d_v)² (added mass) so that
+the forces refer to the nominal diameter d_c as in fem_mooring.
+
+Usage::
+
+    python -m verification.peer_moordyn cases/leg_D0_cyclic.toml --segments 10 --dt 2e-3
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from fem_mooring.analysis import fourier, phase_x, tension_range, window
+
+
+def available() -> bool:
+    """Whether the ``moordyn`` package can be imported."""
+    try:
+        import moordyn  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+MISSING = (
+    "MoorDyn is not installed: `make peers` (or `.venv/bin/pip install moordyn`) installs "
+    "the optional peer; the fem_mooring results are unaffected."
+)
+
+
+def _law_table(law) -> str:
+    """Strain–tension table of a law; MoorDyn accepts at most 30 points.
+
+    26 points on ε ∈ [0, 0.04] (the strains of the seed leg stay below 4 %), then 0.05,
+    0.07, 0.1 and 0.2; linear interpolation between them is within 42 N of the law
+    below 4 % strain for the Table 1 rope.
+    """
+    eps = np.concatenate([np.linspace(0.0, 0.04, 26), [0.05, 0.07, 0.1, 0.2]])
+    T = np.asarray(law.elastic(eps), float)
+    rows = "\n".join(f"{e:.9e} {t:.9e}" for e, t in zip(eps, T, strict=True))
+    return f"Strain-tension curve\nStrain Tension\n(-) (N)\n{rows}"
+
+
+def _line_type(spec, workdir: Path, name: str) -> tuple[str, str]:
+    """(type row, table file name) of a line; coefficients referred to d_c."""
+    law = spec.law
+    d_c = spec.diameter
+    d_v = math.sqrt(4.0 * spec.gamma0 / (math.pi * spec.density))
+    drag = spec.terms.get("drag", {})
+    am = spec.terms.get("added_mass", {})
+    cdn = drag.get("cdn", 0.0) * d_c / d_v
+    cdt = drag.get("cdt", 0.0) * d_c / d_v
+    cmn = am.get("cmn", 0.0) * (d_c / d_v) ** 2
+    table = f"{name}_law.txt"
+    (workdir / table).write_text(_law_table(law))
+    xi = float(getattr(law, "damping", 0.0) or 0.0)
+    row = f"{name} {d_v:.8g} {spec.gamma0:.8g} {table} {xi:.8g} 0 {cdn:.8g} {cmn:.8g} {cdt:.8g} 0"
+    return row, table
+
+
+def _body_rows(scene, rho: float) -> str:
+    """The BODIES section of the scene's one buoy (see the module docstring)."""
+    import buoy
+
+    b = scene.bodies[0]
+    cyl = buoy.named_buoy(b.buoy, **b.scales)
+    D, h, V = cyl.diameter, cyl.height, cyl.volume
+    zb = cyl.z_b
+    i_rot = cyl.inertia_transverse + rho * V * cyl.c_m1 * h**2 / 12.0
+    i_yaw = cyl.inertia_axial
+    cda = [
+        cyl.c_d1 * D * h,
+        cyl.c_d1 * D * h,
+        cyl.c_d2 * math.pi * D**2 / 4.0 + cyl.c_d3 * D * h,
+        cyl.c_d1 * D * h**4 / 32.0,
+        cyl.c_d1 * D * h**4 / 32.0,
+        cyl.c_d3 * h * D**3 / 8.0,
+    ]
+    ca = [cyl.c_m1, cyl.c_m1, cyl.c_m2]
+    if b.model == "none":  # no fluid forces on the body beyond buoyancy
+        i_rot, cda, ca = cyl.inertia_transverse, [0.0] * 6, [0.0] * 3
+    elif b.model not in ("quad", "ind"):
+        raise ValueError(f"buoy model {b.model!r} has no MoorDyn equivalent (quad, ind, none)")
+    f0 = np.asarray(b.attachment_position, float) - np.array([0.0, 0.0, zb])
+
+    return (
+        "---------------------- BODIES ---------------------------------------\n"
+        "ID Attachment X0 Y0 Z0 r0 p0 y0 Mass CG* I* Volume CdA* Ca*\n"
+        "(#) (word) (m) (m) (m) (deg) (deg) (deg) (kg) (m) (kg-m^2) (m^3) (m^2) (-)\n"
+        f"1 Free {f0[0]:.8g} {f0[1]:.8g} {f0[2]:.8g} 0 0 0 {cyl.mass:.8g} 0 "
+        f"{i_rot:.8g}|{i_rot:.8g}|{i_yaw:.8g} {V:.8g} {'|'.join(f'{c:.8g}' for c in cda)} "
+        f"{'|'.join(f'{c:.8g}' for c in ca)}\n"
+    )
+
+
+def input_file(scene, segments: dict[str, int], dt: float, workdir: Path, scheme: str) -> Path:
+    """Write the MoorDyn input file of a one-body leg scene; returns its path.
+
+    Args:
+        scene: a loaded :class:`~fem_mooring.scene.Scene` with fixed, body and circle ends.
+        segments: segments per line name.
+        dt: MoorDyn's internal step dtM [s].
+        workdir: directory for the input file and the law tables.
+        scheme: MoorDyn time scheme (``RK2``, ``RK4``, ...).
+    """
+    if len(scene.bodies) > 1:
+        raise ValueError("the MoorDyn mapping supports scenes with at most one body")
+    env = scene.environment
+    rho = env.rho
+    bodies = _body_rows(scene, rho) if scene.bodies else ""
+    zb = _zb(scene) if scene.bodies else 0.0
+    types, points, lines = [], [], []
+    point_of = {}
+
+    def point(kind: str, xyz) -> int:
+        points.append(f"{len(points) + 1} {kind} {xyz[0]:.8g} {xyz[1]:.8g} {xyz[2]:.8g} 0 0 0 0")
+        return len(points)
+
+    coupled = None
+    for k, spec in enumerate(scene.lines):
+        row, _ = _line_type(spec, workdir, f"type{k + 1}")
+        types.append(row)
+        ids = []
+        for which, e in (("start", spec.start), ("end", spec.end)):
+            if e.body is not None:
+                key = ("body", e.body)
+                if key not in point_of:
+                    point_of[key] = point("Body1", (0.0, 0.0, zb))
+                ids.append(point_of[key])
+            elif e.kind == "fixed":
+                ids.append(point("Fixed", e.position))
+            elif e.kind == "motion":
+                if coupled is not None:
+                    raise ValueError("the MoorDyn mapping supports one moving line end")
+                pid = point("Coupled", e.motion(0.0)[0])
+                coupled = (pid, e.motion)
+                ids.append(pid)
+            else:
+                raise ValueError(f"line {spec.name}: {which} end of kind {e.kind!r} not mapped")
+        nseg = int(segments[spec.name])
+        lines.append(f"{k + 1} type{k + 1} {ids[0]} {ids[1]} {spec.length:.8g} {nseg} -")
+    if coupled is None:
+        raise ValueError("the MoorDyn mapping needs one moving (coupled) line end")
+
+    text = f"""--------------------- MoorDyn Input File ------------------------------------
+fem_mooring scene {scene.name} mapped to MoorDyn (verification/peer_moordyn.py)
+---------------------- LINE TYPES ----------------------------------------------------
+TypeName Diam Mass/m EA BA/-zeta EI Cd Ca CdAx CaAx
+(name) (m) (kg/m) (N) (N-s/-) (N-m^2) (-) (-) (-) (-)
+{chr(10).join(types)}
+{bodies}---------------------- POINTS ---------------------------------------
+ID Attachment X Y Z Mass Volume CdA Ca
+(#) (word/ID) (m) (m) (m) (kg) (m^3) (m^2) (-)
+{chr(10).join(points)}
+---------------------- LINES ----------------------------------------
+ID LineType AttachA AttachB UnstrLen NumSegs LineOutputs
+(#) (name) (ID) (ID) (m) (-) (-)
+{chr(10).join(lines)}
+---------------------- OPTIONS -----------------------------------------
+0 writeLog
+{dt:.8g} dtM
+{scheme} tScheme
+{env.g:.8g} g
+{rho:.8g} rho
+{env.depth:.8g} WtrDpth
+1.0 dtIC
+200 TmaxIC
+1e-6 threshIC
+4 CdScaleIC
+--------------------- need this line -------------------------------------------------
+"""
+    path = workdir / "leg.txt"
+    path.write_text(text)
+    return path, coupled
+
+
+def run(
+    scene,
+    *,
+    segments: dict[str, int],
+    dt: float,
+    scheme: str = "RK2",
+    output_dt: float | None = None,
+) -> dict:
+    """Run the scene in MoorDyn; returns time series and wall times.
+
+    Returns:
+        dict with ``t`` [s], ``T_B``, ``T_C`` [N] (Line 1 at s = L, Line 2 at s = L, as in
+        the scene's analysis points), ``x_F``, ``z_F`` [m], ``pitch`` [rad], ``x_B``, ``x_C``
+        [m], ``wall_time_s`` (stepping only) and ``init_time_s`` (input, statics).
+    """
+    import moordyn
+
+    out_dt = output_dt or scene.time.output_dt
+    with tempfile.TemporaryDirectory(prefix="fem_mooring_moordyn_") as tmp, _Quiet():
+        w = Path(tmp)
+        path, (pid, motion) = input_file(scene, segments, dt, w, scheme)
+        t0 = time.perf_counter()
+        system = moordyn.Create(str(path))
+        moordyn.SetVerbosity(system, 0)
+        x0, v0 = motion(0.0)
+        if moordyn.Init(system, list(x0), list(v0)) != 0:
+            raise RuntimeError("MoorDyn initialisation failed")
+        t_init = time.perf_counter() - t0
+        body = moordyn.GetBody(system, 1) if scene.bodies else None
+        lines = [moordyn.GetLine(system, k + 1) for k in range(len(scene.lines))]
+        sample = [(k, node) for k, node in _sample_points(scene)]
+        for i, (k, which) in enumerate(sample):
+            sample[i] = (k, 0 if which == 0 else int(segments[scene.lines[k].name]))
+        n = int(round(scene.time.t_end / out_dt))
+        rec = {k: [] for k in ("t", "T_B", "T_C", "x_F", "z_F", "pitch", "x_B", "x_C")}
+        zb = _zb(scene) if body is not None else 0.0
+
+        def record(t: float) -> None:
+            r = np.asarray(moordyn.GetBodyState(body)[0], float) if body else np.zeros(6)
+            ang = _pitch(r)
+            rec["t"].append(t)
+            for key, (k, node) in zip(("T_B", "T_C"), sample, strict=True):
+                rec[key].append(float(np.linalg.norm(moordyn.GetLineNodeTen(lines[k], node))))
+            rec["x_F"].append(r[0])
+            rec["z_F"].append(r[2])
+            rec["pitch"].append(ang)
+            rec["x_B"].append(r[0] - zb * math.sin(ang))
+            rec["x_C"].append(float(motion(t)[0][0]))
+
+        record(0.0)
+        t1 = time.perf_counter()
+        for i in range(n):
+            t = i * out_dt
+            x, v = motion(t + out_dt)
+            moordyn.Step(system, list(x), list(v), t, out_dt)
+            record(t + out_dt)
+        wall = time.perf_counter() - t1
+        moordyn.Close(system)
+    out = {k: np.asarray(v) for k, v in rec.items()}
+    out["wall_time_s"] = wall
+    out["init_time_s"] = t_init
+    return out
+
+
+class _Quiet:
+    """Silence MoorDyn's console output (it writes to the C stdout)."""
+
+    def __enter__(self):
+        import os
+        import sys
+
+        sys.stdout.flush()
+        self._fd = os.dup(1)
+        self._null = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(self._null, 1)
+        return self
+
+    def __exit__(self, *exc):
+        import os
+
+        os.dup2(self._fd, 1)
+        os.close(self._fd)
+        os.close(self._null)
+        return False
+
+
+def _sample_points(scene) -> list[tuple[int, int]]:
+    """(line index, 0 start / 1 end) of the tension points B and C.
+
+    The scene's ``analysis.points`` when given; for a single line, its start (B) and end (C).
+    """
+    pts = scene.analysis.points
+    if "B" in pts and "C" in pts:
+        return [pts["B"], pts["C"]]
+    if len(scene.lines) == 1:
+        return [(0, 0), (0, 1)]
+    raise ValueError("the scene needs analysis.points B and C for the MoorDyn comparison")
+
+
+def _period(scene) -> float:
+    """The Fourier period: ``analysis.period`` or the moving end's circle period."""
+    if scene.analysis.period:
+        return scene.analysis.period
+    for spec in scene.lines:
+        for e in (spec.start, spec.end):
+            if getattr(e.motion, "period", None):
+                return float(e.motion.period)
+    raise ValueError("no excitation period in the scene")
+
+
+def _zb(scene) -> float:
+    import buoy
+
+    b = scene.bodies[0]
+    return buoy.named_buoy(b.buoy, **b.scales).z_b
+
+
+def _pitch(r: np.ndarray) -> float:
+    """Pitch (rotation about +y) of the body from MoorDyn's state vector [rad]."""
+    if r.size >= 7:  # position + quaternion (w, x, y, z)
+        w, qx, qy, qz = r[3:7]
+        # body axis k in the inertial frame; pitch = atan2(k_x, k_z)
+        kx = 2.0 * (qx * qz + w * qy)
+        kz = 1.0 - 2.0 * (qx * qx + qy * qy)
+        return float(math.atan2(kx, kz))
+    return float(r[4])
+
+
+def summary(scene, series: dict) -> dict:
+    """The leg summary (same keys and post-processing as ``fem-mooring run``)."""
+    a = scene.analysis
+    period = _period(scene)
+    t = series["t"]
+    sel = window(t, period, a.cycles)
+    ts = t[sel]
+    out = {
+        "T0_B": float(series["T_B"][0]),
+        "T0_C": float(series["T_C"][0]),
+        "tension_range_B": tension_range(series["T_B"][sel]),
+        "tension_range_C": tension_range(series["T_C"][sel]),
+        "tension_min_C": float(series["T_C"][sel].min()),
+        "wall_time_s": float(series["wall_time_s"]),
+        "init_time_s": float(series["init_time_s"]),
+    }
+    if scene.bodies:
+        out["surge_amplitude"] = fourier(ts, series["x_F"][sel], period)[0]
+        out["heave_amplitude"] = fourier(ts, series["z_F"][sel], period)[0]
+        out["pitch_amplitude"] = fourier(ts, series["pitch"][sel], period)[0]
+        out["phase_x"] = phase_x(series["x_B"][sel], series["x_C"][sel])
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    from fem_mooring.scene import load
+
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("scene")
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    p.add_argument("--segments", type=int, nargs="+", default=[10], help="per line, or one")
+    p.add_argument("--dt", type=float, default=2e-3, help="MoorDyn dtM [s]")
+    p.add_argument("--scheme", default="RK2")
+    p.add_argument("--json")
+    args = p.parse_args(argv)
+    if not available():
+        print(MISSING)
+        return 1
+    scene = load(args.scene, args.set)
+    segs = args.segments * len(scene.lines) if len(args.segments) == 1 else args.segments
+    segments = {s.name: n for s, n in zip(scene.lines, segs, strict=True)}
+    res = summary(scene, run(scene, segments=segments, dt=args.dt, scheme=args.scheme))
+    print(json.dumps(res, indent=2))
+    if args.json:
+        Path(args.json).write_text(json.dumps(res, indent=2) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
