@@ -19,7 +19,7 @@ peers: setup
 demo: setup
 	$(PY) -m fem_mooring run cases/leg_D0_cyclic.toml --out $(OUT)/demo
 
-test: setup
+test: peers
 	$(PY) -m pytest -m "not slow" tests
 
 verify: setup

@@ -119,6 +119,51 @@ class CoupledSystem:
                 t, self.body_state(x, i), forces[i]
             )
 
+    def _end_columns(self, t, x, P) -> None:
+        """Body rows × cable end-node columns by the chain rule through the end force.
+
+        A cable value acts on a body only through the force at its attachment, a
+        function of the end trace (r, v, q)(s_end) = Σ_i w_i u_i:  ∂R_b/∂u_i =
+        −∂rhs_b/∂F · ∂F/∂trace · w_i.  Both factors are small finite differences
+        (6 trace and 3 force perturbations per attachment) instead of one residual per
+        end-node column.
+        """
+        nc, cable = self.nc, self.cable
+        forces = self.end_forces(x[:nc])
+        rhs0 = [b.rhs(t, self.body_state(x, i), forces[i]) for i, b in enumerate(self.bodies)]
+        blocks: dict[tuple[int, int], np.ndarray] = {}
+        for a in self.attachments:
+            line = cable.lines[a.line]
+            nodes = cable.line_nodes[a.line][0 if a.which == 0 else -1]
+            w = line.end_weights[a.which]
+            val = w @ cable.nodal(x[:nc])[nodes]
+            qd = None
+            if line.spec.law.viscous:
+                qd = w @ cable.udot.x.array.reshape(-1, 9)[nodes, 6:9]
+            f_ref = cable.trace_force(a.line, a.which, val, qd)
+            dF = np.zeros((3, 9))  # ∂F/∂trace; r does not enter the force
+            for c in range(3, 9):
+                h = 1e-7 * max(1.0, abs(val[c]))
+                vp = val.copy()
+                vp[c] += h
+                dF[:, c] = (cable.trace_force(a.line, a.which, vp, qd) - f_ref) / h
+            b = self.bodies[a.body]
+            U = self.body_state(x, a.body)
+            dR = np.zeros((self.STATE, 3))  # ∂R_b/∂F = −∂rhs_b/∂F
+            for c in range(3):
+                h = 1e-3 * max(1.0, abs(forces[a.body][a.point][c]))
+                fpert = [f.copy() for f in forces]
+                fpert[a.body][a.point][c] += h
+                dR[:, c] = -(b.rhs(t, U, fpert[a.body]) - rhs0[a.body]) / h
+            block = dR @ dF  # (13, 9) per unit weight
+            for wi, n in zip(w, nodes, strict=True):
+                key = (a.body, int(n))
+                blocks[key] = blocks.get(key, 0.0) + wi * block
+        for (ib, n), block in blocks.items():
+            rows = np.arange(nc + self.STATE * ib, nc + self.STATE * (ib + 1), dtype=PETSc.IntType)
+            cols = np.arange(9 * n, 9 * n + 9, dtype=PETSc.IntType)
+            P.setValues(rows, cols, block, addv=PETSc.InsertMode.INSERT_VALUES)
+
     def _coupling_columns(self) -> list[int]:
         cols = list(range(self.nc, self.size))
         for a in self.attachments:
@@ -155,20 +200,18 @@ class CoupledSystem:
         f0 = np.empty(self.size)
         self.ifunction(t, x, xdot, f0)
         xp, xdp, fp = x.copy(), xdot.copy(), np.empty(self.size)
-        for j in self._coupling_columns():
+        rows = np.arange(0, self.size, dtype=PETSc.IntType)
+        for j in range(nc, self.size):  # the body state moves the end data: whole residual
             h = 1e-7 * max(1.0, abs(x[j]))
             xp[j] += h
             xdp[j] += a * h
-            body_col = j >= nc
             self.ifunction(t, xp, xdp, fp)
             col = (fp - f0) / h
             xp[j], xdp[j] = x[j], xdot[j]
-            rows = np.arange(0 if body_col else nc, self.size, dtype=PETSc.IntType)
-            vals = col[rows]
-            keep = vals != 0.0
-            if body_col:
-                keep |= rows == j
-            P.setValues(rows[keep], [j], vals[keep], addv=PETSc.InsertMode.INSERT_VALUES)
+            keep = (col != 0.0) | (rows == j)
+            P.setValues(rows[keep], [j], col[keep], addv=PETSc.InsertMode.INSERT_VALUES)
+        self.set_end_data(x)
+        self._end_columns(t, x, P)
         self.set_end_data(x)
         P.assemble()
 

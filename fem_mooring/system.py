@@ -345,8 +345,15 @@ class CableSystem:
         line = self.lines[k]
         nodes = self.line_nodes[k][0 if which == 0 else -1]
         w = line.end_weights[which]
-        cell = self.nodal(x)[nodes]
-        val = w @ cell
+        val = w @ self.nodal(x)[nodes]
+        qd = None
+        if line.spec.law.viscous:
+            qd = w @ self.udot.x.array.reshape(-1, 9)[nodes, 6:9]
+        return self.trace_force(k, which, val, qd)
+
+    def trace_force(self, k: int, which: int, val, qd=None) -> np.ndarray:
+        """:meth:`end_force` from the end trace ``val`` = (r, v, q) and q_t there [N]."""
+        line = self.lines[k]
         vx, vy, vz, qx, qy, qz = val[3:9].tolist()
         stretch = math.sqrt(qx * qx + qy * qy + qz * qz)
         eps = stretch - 1.0
@@ -354,8 +361,7 @@ class CableSystem:
         T = 0.0
         if eps > 0.0:
             T = law.elastic(eps)
-            if law.viscous:
-                qd = w @ self.udot.x.array.reshape(-1, 9)[nodes, 6:9]
+            if qd is not None:
                 T += law.damping * (qx * qd[0] + qy * qd[1] + qz * qd[2]) / stretch
             T = max(T, 0.0)
         n = -1.0 if which == 0 else 1.0

@@ -48,6 +48,8 @@ class Integrator:
         dt: a fixed step [s] instead of the CFL control (``-ts_dt`` also fixes it).
         options: extra PETSc options, ``{"ts_ssp_nstages": 9, ...}`` (no leading dash).
         prefix: PETSc options prefix.
+        jacobian_lag: implicit types keep a Jacobian for up to this many steps while
+            Newton converges in two iterations (see :meth:`_ijacobian`); 1 = every step.
     """
 
     def __init__(
@@ -59,6 +61,7 @@ class Integrator:
         dt: float | None = None,
         options: dict | None = None,
         prefix: str = "",
+        jacobian_lag: int = 20,
     ):
         self.system = system
         self.cfl = float(cfl)
@@ -114,6 +117,12 @@ class Integrator:
         self.ts = ts
         self.rhs_calls = 0
         self.rhs_time = 0.0
+        #: Steps a Jacobian is kept for (implicit types); 1 builds a fresh one per step.
+        self.jacobian_lag = int(jacobian_lag)
+        self.jacobian_builds = 0
+        self.jacobian_reuses = 0
+        self._jac_step: int | None = None
+        self._jac_shift = 0.0
         self.step_count = 0
         self._targets: list[float] = []
         self._callback = None
@@ -135,9 +144,29 @@ class Integrator:
         self.rhs_time += _time.perf_counter() - t0
 
     def _ijacobian(self, ts, t, X, Xdot, a, J, P):
+        """Assemble the Jacobian, or keep the last one (and its LU factors) when it is fresh.
+
+        The last Jacobian is kept while it is younger than ``jacobian_lag`` steps, was
+        built for the same shift ``a`` (to 1e-12) and Newton is in its first two
+        iterations of the step; a slow Newton solve (iteration ≥ 2) gets a fresh one.
+        The residual alone decides the solution: a kept Jacobian only changes how fast
+        Newton converges.
+        """
+        it = ts.getSNES().getIterationNumber()
+        fresh = (
+            self._jac_step is None
+            or self.step_count - self._jac_step >= self.jacobian_lag
+            or abs(a - self._jac_shift) > 1e-12 * abs(a)
+            or it >= 2
+        )
+        if not fresh:
+            self.jacobian_reuses += 1
+            return
         self.system.ijacobian(t, X.getArray(readonly=True), Xdot.getArray(readonly=True), a, P)
         if J != P:
             J.assemble()
+        self._jac_step, self._jac_shift = self.step_count, a
+        self.jacobian_builds += 1
 
     def _prestep(self, ts):
         t = ts.getTime()

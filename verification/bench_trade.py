@@ -54,10 +54,12 @@ CONFIGS = [
     {"degree": 3, "n1": 5, "n2": 10, "ts": "ssp", "cfl": 0.5},
     {"degree": 4, "n1": 3, "n2": 5, "ts": "ssp", "cfl": 0.5},
     {"degree": 4, "n1": 5, "n2": 10, "ts": "ssp", "cfl": 0.5},
+    {"degree": 2, "n1": 3, "n2": 5, "ts": "bdf", "dt": 0.02},
     {"degree": 2, "n1": 5, "n2": 10, "ts": "bdf", "dt": 0.01},
+    {"degree": 3, "n1": 3, "n2": 5, "ts": "bdf", "dt": 0.01},
+    {"degree": 4, "n1": 5, "n2": 10, "ts": "bdf", "dt": 0.02},
     {"degree": 4, "n1": 5, "n2": 10, "ts": "bdf", "dt": 0.01},
     {"degree": 4, "n1": 5, "n2": 10, "ts": "bdf", "dt": 0.005},
-    {"degree": 4, "n1": 10, "n2": 20, "ts": "ssp", "cfl": 0.5},
 ]
 #: ``--quick``: a smoke run of the whole harness (3 periods, 1 analysed cycle, coarse
 #: reference); its numbers say nothing about accuracy.
@@ -112,9 +114,12 @@ def overrides(cfg: dict, period: float, extra: list[str] = ()) -> list[str]:
 
 def run_ours(cfg: dict, period: float, repeats: int, extra: list[str] = ()) -> dict:
     """Run one configuration ``repeats`` times; summary of the last plus timings."""
+    import logging
+
     from fem_mooring import scene as scene_mod
     from fem_mooring.runner import run_scene
 
+    logging.getLogger().setLevel(logging.WARNING)  # the FFCx JIT logs at INFO
     times, summary = [], None
     for _ in range(repeats):
         sc = scene_mod.load(SCENE, overrides(cfg, period, extra))

@@ -325,6 +325,113 @@ def findings(out: Path, peaks: dict) -> dict:
     return res
 
 
+FIG9_QUANTITIES = (
+    ("tension_range_B", "τ̂_B"),
+    ("tension_range_C", "τ̂_C"),
+    ("surge_amplitude", "η̂_x"),
+    ("pitch_amplitude", "θ̂"),
+)
+
+
+def sensitivity_figure(out: Path, env: list[dict]) -> dict:
+    """Fig. 9: ±25 % on C_M1 and C_D1, each quantity normalised by its baseline maximum.
+
+    The baseline is the quad envelope of the same buoy (scale 1); as in the paper, every
+    curve of a buoy and quantity is divided by the maximum of the baseline over T_p.
+    Returns, per coefficient, buoy, scale and quantity, the normalised curve and the
+    largest relative change against the baseline at the same T_p.
+    """
+    studies = {"C_M1": "sensitivity_cm1", "C_D1": "sensitivity_cd1"}
+    data = {c: _table(out / d / "envelope.csv") for c, d in studies.items()}
+    if not env or not any(data.values()):
+        return {}
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    def curve(rows, buoy, key, **match):
+        pts = sorted(
+            (_f(r, "period"), _f(r, key))
+            for r in rows
+            if r.get("buoy") == buoy
+            and r.get("complete") in ("True", True)
+            and all(r.get(k) == v for k, v in match.items())
+        )
+        return dict(pts)
+
+    res: dict = {}
+    fig, axes = plt.subplots(2, 4, figsize=(15, 6.5), sharex=True)
+    for row, (coef, rows) in enumerate(data.items()):
+        skey = "scale_cm1" if coef == "C_M1" else "scale_cd1"
+        for col, (key, lab) in enumerate(FIG9_QUANTITIES):
+            ax = axes[row, col]
+            for buoy, color in (("D0", "C0"), ("D2", "C3")):
+                base = curve(env, buoy, key)
+                if not base:
+                    continue
+                norm = max(base.values())
+                ax.plot(
+                    list(base),
+                    [v / norm for v in base.values()],
+                    "-o",
+                    ms=3,
+                    color=color,
+                    label=f"{buoy}",
+                )
+                for scale, style in (("0.75", "--"), ("1.25", ":")):
+                    c = curve(rows, buoy, key, **{skey: scale})
+                    if not c:
+                        continue
+                    ax.plot(
+                        list(c),
+                        [v / norm for v in c.values()],
+                        style,
+                        color=color,
+                        label=f"{buoy} {'α' if scale == '0.75' else 'β'}",
+                    )
+                    common = [tp for tp in c if tp in base and base[tp] > 0]
+                    change = max((abs(c[tp] - base[tp]) / norm for tp in common), default=None)
+                    res.setdefault(coef, {}).setdefault(buoy, {}).setdefault(scale, {})[key] = {
+                        "normalised": {f"{tp:g}": c[tp] / norm for tp in c},
+                        "max_change_of_baseline_max": change,
+                        "points": len(c),
+                    }
+            ax.set_title(f"{lab}, {coef} × 0.75 / 1.25")
+            if row == 1:
+                ax.set_xlabel("T_p [s]")
+            if col == 0:
+                ax.set_ylabel("normalised by baseline max")
+            ax.grid(alpha=0.3)
+    axes[0, 0].legend(fontsize=7)
+    fig.tight_layout()
+    tmp = out / ".fig9_sensitivity.png.tmp"
+    fig.savefig(tmp, dpi=100, format="png")
+    plt.close(fig)
+    tmp.replace(out / "fig9_sensitivity.png")
+    return res
+
+
+def sensitivity_markdown(res: dict) -> str:
+    """Largest change of each quantity, in units of its baseline maximum (Fig. 9)."""
+    lines = [
+        "| coefficient | buoy | scale | points | "
+        + " | ".join(lab for _, lab in FIG9_QUANTITIES)
+        + " |",
+        "|---|---|---|---|" + "---|" * len(FIG9_QUANTITIES),
+    ]
+    for coef, by_buoy in res.items():
+        for buoy, by_scale in by_buoy.items():
+            for scale, q in by_scale.items():
+                n = max(v["points"] for v in q.values())
+                cells = []
+                for key, _ in FIG9_QUANTITIES:
+                    ch = q.get(key, {}).get("max_change_of_baseline_max")
+                    cells.append("–" if ch is None else f"{ch:.1%}")
+                lines.append(f"| {coef} | {buoy} | {scale} | {n} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
 def envelope_markdown(rows: list[dict], group: str = "buoy") -> str:
     """Envelope table (one row per point) in Markdown; ``*`` marks a slack line."""
     head = (
@@ -370,12 +477,10 @@ def figures(out: Path) -> dict:
         plot_envelope(out / "fig7_envelope.png", recs, ["buoy", "period"])
         time_histories(out)
     fidelity_figure(out)
-    for name in ("sensitivity_cm1", "sensitivity_cd1"):
-        rs = _table(out / name / "envelope.csv")
-        if rs:
-            recs = [{**r, "complete": r.get("complete") == "True"} for r in rs]
-            key = "scale_cm1" if name.endswith("cm1") else "scale_cd1"
-            plot_envelope(out / f"fig9_{name}.png", recs, ["buoy", key, "period"])
+    sens = sensitivity_figure(out, env)
+    if sens:
+        (out / "sensitivity.json").write_text(json.dumps(sens, indent=2) + "\n")
+        (out / "sensitivity.md").write_text(sensitivity_markdown(sens) + "\n")
     res = findings(out, peaks)
     (out / "findings.json").write_text(json.dumps(res, indent=2, default=float) + "\n")
     (out / "findings.md").write_text(findings_markdown(res) + "\n")
