@@ -1,6 +1,8 @@
 """The ``fem-mooring`` command.
 
-    fem-mooring run SCENE.toml [--set key=value ...] --out DIR [PETSc options]
+    fem-mooring run SCENE.toml [--set key=value ...] --out DIR [--restart CKPT | --resume]
+                    [PETSc options]
+    fem-mooring check SCENE.toml [--set key=value ...] [--no-build] [PETSc options]
     fem-mooring sweep SCENE.toml --grid key=v1,v2 [--grid ...] --workers N --out DIR
     fem-mooring verify mms [--degrees 1,2,3] [--elements 2,4,8,16] [--cases a,b]
                            [--temporal] [--json PATH]
@@ -9,6 +11,12 @@
 PETSc options (single dash: ``-ts_type bdf -ts_dt 0.01 -snes_monitor``) pass through to
 PETSc unchanged.  Exit codes: 0 success, 2 bad input (one line naming the field),
 3 numerical failure (results written so far are kept).
+
+``check`` does what ``run`` does before the statics and can reject input: it loads and
+validates the scene, builds the lines, bodies and integrator (``--no-build``: validation
+and the integrator's options only), and exits 0 or 2.  ``run --restart DIR/checkpoint.h5``
+continues a checkpointed run; ``--resume`` does so from ``OUT/checkpoint.h5`` when it
+exists and starts afresh otherwise.
 """
 
 from __future__ import annotations
@@ -68,6 +76,15 @@ def _parser() -> argparse.ArgumentParser:
         default=None,
         help="summary statistics over the last WINDOW seconds [s]",
     )
+    g = r.add_mutually_exclusive_group()
+    g.add_argument("--restart", type=Path, default=None, metavar="CHECKPOINT")
+    g.add_argument("--resume", action="store_true", help="restart from OUT/checkpoint.h5")
+    k = sub.add_parser("check", help="validate a scene and build its system; no time steps")
+    k.add_argument("scene", type=Path)
+    k.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    k.add_argument(
+        "--no-build", action="store_true", help="validate only (no finite-element system)"
+    )
     w = sub.add_parser("sweep", help="run the product of parameter grids")
     w.add_argument("scene", type=Path)
     w.add_argument("--grid", action="append", default=[], metavar="KEY=V1,V2,...")
@@ -103,6 +120,8 @@ def main(argv: list[str] | None = None) -> int:
             petsc_options.insert(petsc)
         if args.cmd == "run":
             return _run(args)
+        if args.cmd == "check":
+            return _check(args)
         if args.cmd == "sweep":
             from .sweep import sweep
 
@@ -137,6 +156,7 @@ def _quiet() -> None:
 
 
 def _run(args) -> int:
+    from . import checkpoint
     from . import scene as scene_mod
     from .runner import run_scene
 
@@ -145,9 +165,34 @@ def _run(args) -> int:
     text = args.scene.read_text()
     if args.set:
         text += "\n# overrides: " + " ".join(args.set) + "\n"
-    summary = run_scene(sc, args.out, text, window=args.window)
+    restart = args.restart
+    if args.resume and (args.out / checkpoint.NAME).exists():
+        restart = args.out / checkpoint.NAME
+    summary = run_scene(sc, args.out, text, window=args.window, restart=restart)
     print(json.dumps(summary, indent=2, sort_keys=True))
     print(f"results in {args.out}/ (results.h5, summary.json, tensions.png, vtk/)")
+    return 0
+
+
+def _check(args) -> int:
+    from . import scene as scene_mod
+
+    sc = scene_mod.load(args.scene, args.set)
+    if args.no_build:
+        from .timestepping import check_options
+
+        t = sc.time
+        check_options(ts_type=t.ts_type, dt=t.dt, options=t.petsc)
+        print(f"{args.scene}: valid ({len(sc.lines)} line(s), {len(sc.bodies)} body(ies))")
+        return 0
+    _quiet()
+    from .runner import check_scene
+
+    prep = check_scene(sc)
+    print(
+        f"{args.scene}: ok ({len(sc.lines)} line(s), {len(sc.bodies)} body(ies), "
+        f"P = {prep.system.degree}, {prep.dynamic.size} unknowns, ts_type {prep.integ.ts_type})"
+    )
     return 0
 
 

@@ -1,9 +1,11 @@
 """Result files of a run: ``results.h5``, ``summary.json`` and figures.
 
 Every file is written under a temporary name and renamed into place, so a reader sees
-either the previous complete file or the new complete one, never a torn one.  A run that
-fails numerically still writes what it computed, with ``complete = false`` and the
-diagnosis.  The layout is documented in ``docs/output.md``.
+either the previous file or the new one, never a torn one.  During a run ``results.h5``
+is rewritten at a cadence with ``complete = false`` and the time reached; the final write
+sets ``complete = true``.  A run that fails numerically still writes what it computed,
+with ``complete = false`` and the diagnosis.  The layout is documented in
+``docs/output.md``.
 """
 
 from __future__ import annotations
@@ -16,10 +18,28 @@ import numpy as np
 import tomllib  # noqa: F401  (documents that scenes are TOML)
 
 
-def _atomic(path: Path, write) -> None:
+def _atomic(path: Path, write, sync: bool = False) -> None:
+    """Write ``path`` through ``write(tmp)`` on a temporary name, then rename it into place.
+
+    Args:
+        path: the final file.  write: callable writing the whole file at the path it gets.
+        sync: flush the temporary file to disk before the rename (result files and
+            checkpoints: the rename must not overtake the data after a power loss).
+    """
+    path = Path(path)
     tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
-    write(tmp)
-    os.replace(tmp, path)
+    try:
+        write(tmp)
+        if sync:
+            fd = os.open(tmp, os.O_RDONLY)
+            try:
+                os.fsync(fd)
+            finally:
+                os.close(fd)
+        os.replace(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
 
 
 class Recorder:
@@ -43,6 +63,48 @@ class Recorder:
         self.velocities = [[] for _ in range(n)]
         self.strain = [[] for _ in range(n)]
 
+    def __len__(self) -> int:
+        return len(self.times)
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        """Every series as an array, keyed ``time``, ``tension/<k>``, ``position/<k>``,
+        ``velocity/<k>``, ``strain/<k>`` (line index k) and ``body/<i>`` (body index i)."""
+        out = {"time": np.asarray(self.times, float)}
+        for k in range(len(self.system.lines)):
+            for name, data in (
+                ("tension", self.tension[k]),
+                ("position", self.positions[k]),
+                ("velocity", self.velocities[k]),
+                ("strain", self.strain[k]),
+            ):
+                out[f"{name}/{k}"] = np.asarray(data, float)
+        for i in range(self.n_bodies):
+            out[f"body/{i}"] = np.asarray(self.body_states[i], float)
+        return out
+
+    def restore(self, arrays: dict[str, np.ndarray]) -> None:
+        """Replace the series by those of :meth:`arrays` (a checkpoint's records).
+
+        Raises:
+            ValueError: when the arrays do not fit this system (other lines or nodes).
+        """
+        n = len(arrays["time"])
+        for key, a in arrays.items():
+            if len(a) != n:
+                raise ValueError(f"record {key!r} has {len(a)} samples, time has {n}")
+        self.times = [float(t) for t in arrays["time"]]
+        for k in range(len(self.system.lines)):
+            n_nodes = self.system.line_nodes[k].size
+            pos = arrays[f"position/{k}"]
+            if n and pos.shape[1:] != (n_nodes, 3):
+                raise ValueError(f"line {k}: records have {pos.shape[1]} nodes, not {n_nodes}")
+            self.tension[k] = [list(r) for r in arrays[f"tension/{k}"]]
+            self.positions[k] = list(pos)
+            self.velocities[k] = list(arrays[f"velocity/{k}"])
+            self.strain[k] = list(arrays[f"strain/{k}"])
+        for i in range(self.n_bodies):
+            self.body_states[i] = list(arrays[f"body/{i}"])
+
     def __call__(self, t: float, x: np.ndarray) -> None:
         s = self.system
         for i in range(self.n_bodies):
@@ -59,7 +121,13 @@ class Recorder:
 
 
 def write_h5(path: Path, rec: Recorder, scene_text: str, meta: dict) -> None:
-    """Write ``results.h5`` atomically."""
+    """Write ``results.h5`` atomically (and synced to disk) with the series recorded so far.
+
+    Args:
+        path: the file.  rec: the recorder.  scene_text: the scene and its overrides.
+        meta: root attributes (``complete``, ``failure``, ``t_reached`` [s], ...);
+            ``body_names`` names the ``/bodies`` groups.
+    """
     import h5py
 
     s = rec.system
@@ -92,16 +160,16 @@ def write_h5(path: Path, rec: Recorder, scene_text: str, meta: dict) -> None:
                     "O_X [m] (3), quaternion b (4), v^b [m/s] (3), omega^b [rad/s] (3)"
                 )
 
-    _atomic(path, write)
+    _atomic(path, write, sync=True)
 
 
-def write_json(path: Path, data: dict) -> None:
-    """Write a JSON file atomically."""
+def write_json(path: Path, data: dict, sync: bool = False) -> None:
+    """Write a JSON file atomically (``sync``: flushed to disk before the rename)."""
 
     def write(tmp):
         tmp.write_text(json.dumps(data, indent=2, sort_keys=True, default=_jsonable) + "\n")
 
-    _atomic(path, write)
+    _atomic(path, write, sync)
 
 
 def _jsonable(o):
@@ -170,3 +238,7 @@ def write_vtk(path: Path, rec: Recorder) -> None:
         f = path / f"cables_{j:05d}.vtk"
         body = "\n".join(text) + "\n"
         _atomic(f, lambda tmp, body=body: tmp.write_text(body))
+    for old in path.glob("cables_*.vtk"):  # shapes of an earlier, longer run
+        stem = old.stem.removeprefix("cables_")
+        if stem.isdigit() and int(stem) >= len(rec.times):
+            old.unlink(missing_ok=True)

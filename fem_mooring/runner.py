@@ -1,13 +1,22 @@
-"""Run a scene: build the system, solve the statics, integrate, write the results."""
+"""Run a scene: build the system, solve the statics, integrate, write the results.
+
+:func:`prepare` builds everything that can reject a scene (``fem-mooring check`` stops
+there), :func:`initial_state` solves the statics, :func:`run_scene` integrates with
+partial results and checkpoints at a cadence (:mod:`fem_mooring.flush`) and restarts
+from a checkpoint (:mod:`fem_mooring.checkpoint`).
+"""
 
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from .errors import NumericalFailure
+from . import checkpoint
+from .errors import NumericalFailure, SceneError
+from .flush import PeriodicWriter
 from .output import Recorder, plot, write_h5, write_json, write_vtk
 from .scene import Scene
 from .statics import StaticSolver, initial_guess
@@ -54,17 +63,19 @@ def build_bodies(scene: Scene):
     import buoy
 
     out = []
-    for b in scene.bodies:
-        cyl = buoy.named_buoy(b.buoy, **b.scales)
-        out.append(
-            buoy.RigidBody.from_cylinder(
+    for i, b in enumerate(scene.bodies):
+        try:
+            cyl = buoy.named_buoy(b.buoy, **b.scales)
+            body = buoy.RigidBody.from_cylinder(
                 cyl,
                 b.model,
                 n_points=b.n_points,
                 rho=scene.environment.rho,
                 gravity=scene.environment.g,
             )
-        )
+        except ValueError as exc:  # the buoy library names its own parameter
+            raise SceneError(f"bodies[{i}]", str(exc)) from None
+        out.append(body)
     return out
 
 
@@ -99,26 +110,46 @@ def set_initial_velocities(scene: Scene, coupled, x: np.ndarray) -> None:
             x[o : o + 13] = make_state(U[0:3], U[3:7], v, (0.0, 0.0, 0.0), frame="inertial")
 
 
-def run_scene(
-    scene: Scene, out: Path, scene_text: str = "", window: float | None = None, log=print
-) -> dict:
-    """Run a scene and write ``results.h5``, ``summary.json``, ``tensions.png``, VTK shapes.
+@dataclass
+class Prepared:
+    """A scene ready to run: everything that can reject its input has been built.
 
-    On a numerical failure the results computed so far are written with
-    ``complete = false`` and the failure is re-raised.
+    Attributes:
+        scene: the scene.  system: the cable system.  dynamic: what is integrated (the
+        cable system, or the coupled cables and bodies).  integ: the time integrator.
     """
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    t_start = time.perf_counter()
+
+    scene: Scene
+    system: CableSystem
+    dynamic: object
+    integ: Integrator
+
+
+def prepare(scene: Scene) -> Prepared:
+    """Build the system, the bodies and the integrator of a scene (no statics, no steps).
+
+    Raises:
+        SceneError: a body the ``buoy`` library refuses, or PETSc options PETSc rejects.
+    """
     system = build_system(scene)
-    log(f"{scene.name}: {len(system.lines)} line(s), P = {system.degree}, {system.size} dofs")
     dynamic = system
     if scene.bodies:
-        from .coupling import Attachment, CoupledStatics, CoupledSystem
+        from .coupling import Attachment, CoupledSystem
 
         dynamic = CoupledSystem(
             system, build_bodies(scene), [Attachment(*a) for a in scene.attachments]
         )
+    ts = scene.time
+    integ = Integrator(dynamic, ts_type=ts.ts_type, cfl=ts.cfl, dt=ts.dt, options=ts.petsc)
+    return Prepared(scene, system, dynamic, integ)
+
+
+def initial_state(prep: Prepared, log=print) -> np.ndarray:
+    """The state at t = 0: the statics (if enabled) and the bodies' initial velocities."""
+    scene, system, dynamic = prep.scene, prep.system, prep.dynamic
+    if scene.bodies:
+        from .coupling import CoupledStatics
+
         x0 = initial_coupled_state(scene, dynamic, initial_guess(system))
         dynamic.set_end_data(x0)
         if scene.statics:
@@ -129,58 +160,169 @@ def run_scene(
                 f"{cs.iterations} outer Newton iterations"
             )
         set_initial_velocities(scene, dynamic, x0)
-    elif scene.statics:
+        return x0
+    if scene.statics:
         static = StaticSolver(system)
         x0 = static.solve()
         log(
             f"statics: {static.iterations} Newton iterations, "
             f"{static.continuation_steps} continuation steps"
         )
+        return x0
+    return initial_guess(system)
+
+
+def check_scene(scene: Scene) -> Prepared:
+    """Everything :func:`run_scene` does before the statics that can reject input."""
+    prep = prepare(scene)
+    if scene.bodies:
+        x0 = initial_coupled_state(scene, prep.dynamic, initial_guess(prep.system))
+        set_initial_velocities(scene, prep.dynamic, x0)
     else:
-        x0 = initial_guess(system)
-    ts = scene.time
-    integ = Integrator(dynamic, ts_type=ts.ts_type, cfl=ts.cfl, dt=ts.dt, options=ts.petsc)
+        initial_guess(prep.system)
+    return prep
+
+
+def run_scene(
+    scene: Scene,
+    out: Path,
+    scene_text: str = "",
+    window: float | None = None,
+    log=print,
+    restart: Path | None = None,
+) -> dict:
+    """Run a scene and write ``results.h5``, ``summary.json``, ``tensions.png``, VTK shapes.
+
+    While it runs, ``results.h5`` is rewritten with ``complete = false`` at the cadence of
+    the scene's ``[output]`` table, and so is ``checkpoint.h5`` if checkpoints are on;
+    ``summary.json`` says ``complete = false`` until everything else is written.  On a
+    numerical failure the results computed so far are written with ``complete = false``
+    and the diagnosis, and the failure is re-raised.
+
+    Args:
+        scene: the scene.  out: the output directory.  scene_text: the scene file's text
+            and overrides (stored in ``results.h5``).  window: summary statistics over the
+            last ``window`` seconds [s].  log: progress messages.
+        restart: a checkpoint of this scene to continue from (the statics are skipped).
+
+    Raises:
+        SceneError: bad input, or a checkpoint of another scene.
+        NumericalFailure: the statics or the time integration failed.
+    """
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    t_start = time.perf_counter()
+    prep = prepare(scene)
+    system, dynamic, integ = prep.system, prep.dynamic, prep.integ
+    log(f"{scene.name}: {len(system.lines)} line(s), P = {system.degree}, {system.size} dofs")
     rec = Recorder(dynamic)
+    ck = None
+    if restart is not None:
+        ck = checkpoint.read(restart)
+        checkpoint.check(ck, scene.raw, dynamic.size, integ.ts_type, rec)
+    wall_before = ck.wall_time_s if ck else 0.0
+
+    def wall() -> float:
+        return wall_before + time.perf_counter() - t_start
+
+    def base(status: str, failure=None) -> dict:
+        return {
+            "scene": scene.name,
+            "complete": status == "complete",
+            "status": status,
+            "failure": failure,
+            "t_end": rec.times[-1] if rec.times else None,
+            "steps": integ.steps,
+            "rhs_calls": integ.rhs_calls,
+            "dofs": system.size,
+            "degree": system.degree,
+            "ts_type": integ.ts_type,
+            "wall_time_s": wall(),
+            "restarted_at": ck.time if ck else None,
+        }
+
+    def meta(complete: bool, failure: str = "") -> dict:
+        return {
+            "complete": complete,
+            "failure": failure,
+            "t_reached": rec.times[-1] if rec.times else 0.0,
+            "ts_type": integ.ts_type,
+            "degree": system.degree,
+            "body_names": [b.name for b in scene.bodies],
+        }
+
+    def write_partial(t: float) -> None:
+        write_h5(out / "results.h5", rec, scene_text, meta(False))
+        write_json(out / "summary.json", base("partial"), sync=True)
+
+    digest = checkpoint.scene_hash(scene.raw)
+
+    def write_checkpoint(t: float, x: np.ndarray) -> None:
+        ck_now = checkpoint.Checkpoint(
+            state=np.array(x, copy=True),
+            time=float(t),
+            dt=float(integ.ts.getTimeStep()),
+            steps=integ.steps,
+            rhs_calls=integ.rhs_calls,
+            wall_time_s=wall(),
+            scene_hash=digest,
+            ts_type=integ.ts_type,
+            records=rec.arrays(),
+        )
+        checkpoint.write(out / checkpoint.NAME, ck_now)
+
+    write_json(out / "summary.json", base("partial"), sync=True)  # no stale "complete"
+    if ck is None:
+        (out / "results.h5").unlink(missing_ok=True)
+        try:
+            x0 = initial_state(prep, log)
+        except NumericalFailure as exc:
+            write_json(out / "summary.json", base("failed", str(exc)), sync=True)
+            raise
+        t0 = 0.0
+    else:
+        x0, t0 = ck.state, ck.time
+        integ.step_count, integ.rhs_calls = ck.steps, ck.rhs_calls
+        log(f"restart from {restart} at t = {t0:g} s, step {ck.steps}; statics skipped")
+        write_partial(t0)
+    ts = scene.time
     n_out = int(round(ts.t_end / ts.output_dt))
     times = np.linspace(0.0, ts.t_end, n_out + 1)[1:]
+    if ck is not None:
+        times = times[len(rec.times) - 1 :]
+    o = scene.output
+    writer = PeriodicWriter(
+        rec,
+        write_partial,
+        write_checkpoint,
+        flush_every=o.flush_every,
+        flush_wall=o.flush_wall,
+        checkpoint_every=o.checkpoint_every,
+        t0=t0,
+        write_at_start=ck is None,
+    )
     failure = None
     try:
-        integ.run(x0, 0.0, times, rec)
+        integ.run(x0, t0, times, writer, resume=ck is not None, dt=ck.dt if ck else None)
     except NumericalFailure as exc:
         failure = exc
-    wall = time.perf_counter() - t_start
-    summary = {
-        "scene": scene.name,
-        "complete": failure is None,
-        "failure": None if failure is None else str(failure),
-        "t_end": rec.times[-1],
-        "steps": integ.steps,
-        "rhs_calls": integ.rhs_calls,
-        "dofs": system.size,
-        "degree": system.degree,
-        "ts_type": integ.ts_type,
-        "wall_time_s": wall,
-        "lines": summarize(rec, window),
-    }
+    summary = base(
+        "complete" if failure is None else "failed", None if failure is None else str(failure)
+    )
+    summary["lines"] = summarize(rec, window)
     if scene.bodies or scene.analysis.points:
         from .report import leg_summary
 
         summary.update(leg_summary(scene, rec))
-    meta = {
-        "complete": failure is None,
-        "failure": summary["failure"] or "",
-        "ts_type": integ.ts_type,
-        "degree": system.degree,
-        "body_names": [b.name for b in scene.bodies],
-    }
-    write_h5(out / "results.h5", rec, scene_text, meta)
-    write_json(out / "summary.json", summary)
+    write_h5(out / "results.h5", rec, scene_text, meta(failure is None, summary["failure"] or ""))
     plot(out / "tensions.png", rec)
     if scene.bodies:
         from .report import plot_leg
 
         plot_leg(out / "leg.png", scene, rec)
     write_vtk(out / "vtk", rec)
+    summary["wall_time_s"] = wall()
+    write_json(out / "summary.json", summary, sync=True)  # last: complete means all written
     if failure is not None:
         raise failure
     return summary

@@ -86,6 +86,24 @@ class TimeSpec:
 
 
 @dataclass(frozen=True)
+class OutputSpec:
+    """When a run writes its partial results and checkpoints (``docs/output.md``).
+
+    Attributes:
+        flush_every: simulated time between partial writes of ``results.h5`` [s]
+            (0: only the final write).
+        flush_wall: wall-clock time after which the next output time also flushes [s]
+            (0: no wall-clock cadence).
+        checkpoint_every: simulated time between checkpoints ``checkpoint.h5`` [s]
+            (0: no checkpoints).
+    """
+
+    flush_every: float = 10.0
+    flush_wall: float = 60.0
+    checkpoint_every: float = 0.0
+
+
+@dataclass(frozen=True)
 class BodySpec:
     """A submerged buoy (``buoy`` library).
 
@@ -131,6 +149,7 @@ class Scene:
 
     Attributes:
         name: label.  environment, lines, degree, quadrature_degree, time, statics.
+        bodies, attachments, analysis, output: see the spec classes.
         raw: the scene as a plain dictionary (after ``--set`` overrides), for metadata.
     """
 
@@ -145,6 +164,7 @@ class Scene:
     bodies: list[BodySpec] = field(default_factory=list)
     attachments: list[tuple[int, int, int, int]] = field(default_factory=list)
     analysis: AnalysisSpec = field(default_factory=AnalysisSpec)
+    output: OutputSpec = field(default_factory=OutputSpec)
 
     def fluid(self) -> Fluid:
         """The fluid seen by the lines."""
@@ -435,6 +455,7 @@ def parse(data: dict) -> Scene:
             "statics",
             "bodies",
             "analysis",
+            "output",
         },
     )
     env = _environment(data.get("environment", {}))
@@ -491,6 +512,17 @@ def parse(data: dict) -> Scene:
         bodies=bodies,
         attachments=attachments,
         analysis=_analysis(data.get("analysis", {}), lines, _excitation_period(data)),
+        output=_output(data.get("output", {})),
+    )
+
+
+def _output(d: Any) -> OutputSpec:
+    d = _table(d, "output")
+    _keys(d, "output", {"flush_every", "flush_wall", "checkpoint_every"})
+    return OutputSpec(
+        flush_every=_num(d, "flush_every", "output", 0.0, 1e7, 10.0),
+        flush_wall=_num(d, "flush_wall", "output", 0.0, 1e7, 60.0),
+        checkpoint_every=_num(d, "checkpoint_every", "output", 0.0, 1e7, 0.0),
     )
 
 

@@ -19,7 +19,7 @@ from collections.abc import Callable
 import numpy as np
 from petsc4py import PETSc
 
-from .errors import NumericalFailure
+from .errors import NumericalFailure, SceneError
 
 EXPLICIT_TYPES = {"ssp", "rk", "euler"}
 UNSUPPORTED_TYPES = {
@@ -77,6 +77,22 @@ class Integrator:
         defaults.update(options or {})
         for k, v in defaults.items():
             _set_default(opts, k, v, ins)
+        try:
+            ts = self._create_ts(system, opts, prefix, dt, user_dt, ins)
+        except PETSc.Error as exc:
+            raise _option_error(exc, ins, options or {}) from None
+        finally:
+            for k in ins:  # scene defaults must not leak into the next integrator
+                opts.delValue(k)
+        self.ts = ts
+        self.rhs_calls = 0
+        self.rhs_time = 0.0
+        self.step_count = 0
+        self._targets: list[float] = []
+        self._callback = None
+        self.failure: NumericalFailure | None = None
+
+    def _create_ts(self, system, opts, prefix, dt, user_dt, ins) -> PETSc.TS:
         ts = PETSc.TS().create(comm=PETSc.COMM_SELF)
         ts.setOptionsPrefix(prefix)
         ts.setProblemType(PETSc.TS.ProblemType.NONLINEAR)
@@ -89,9 +105,8 @@ class Integrator:
         self._inserted = ins
         self.ts_type = ts.getType()
         if self.ts_type in UNSUPPORTED_TYPES:
-            for k in ins:
-                opts.delValue(k)
-            raise ValueError(f"ts_type {self.ts_type!r}: {UNSUPPORTED_TYPES[self.ts_type]}")
+            field = _option_field("ts_type", ins, {})
+            raise SceneError(field, f"{self.ts_type!r}: {UNSUPPORTED_TYPES[self.ts_type]}")
         self.dt_nominal = ts.getTimeStep()
         self.fixed_dt = dt is not None or user_dt
         self.explicit = self.ts_type in EXPLICIT_TYPES
@@ -109,15 +124,7 @@ class Integrator:
             ts.getSNES().setFromOptions()
             ts.getSNES().getKSP().setFromOptions()
             ts.getSNES().getKSP().getPC().setFromOptions()
-        for k in ins:  # scene defaults must not leak into the next integrator
-            opts.delValue(k)
-        self.ts = ts
-        self.rhs_calls = 0
-        self.rhs_time = 0.0
-        self.step_count = 0
-        self._targets: list[float] = []
-        self._callback = None
-        self.failure: NumericalFailure | None = None
+        return ts
 
     # -- callbacks --------------------------------------------------------------------
     def _rhs(self, ts, t, X, F):
@@ -208,12 +215,24 @@ class Integrator:
         t0: float,
         output_times,
         callback: Callable[[float, np.ndarray], None] | None = None,
+        *,
+        resume: bool = False,
+        dt: float | None = None,
     ) -> np.ndarray:
         """Integrate from ``t0`` through every time in ``output_times`` in one TS solve.
 
         Steps are shortened to land on the output times; ``callback(t, x)`` is called at
         ``t0`` and at every output time.  A non-finite state or a diverged TS raises
         :class:`NumericalFailure` after the outputs already delivered.
+
+        Args:
+            x0: state at ``t0``.  t0: start time [s].  output_times: times [s] to land on.
+            callback: ``callback(t, x)`` at the output times.
+            resume: continue a run from a checkpoint: ``t0`` was delivered already (no
+                callback there) and the step counters (:attr:`step_count`,
+                :attr:`rhs_calls`) carry on from the values the caller restored.
+            dt: the step size [s] the TS held at ``t0`` (what adaptive stepping proposes
+                next; the CFL control and a fixed step recompute it anyway).
         """
         ts, x = self.ts, self.x
         x.getArray()[:] = x0
@@ -222,8 +241,10 @@ class Integrator:
         self._callback = callback
         self.failure = None
         ts.setTime(t0)
-        ts.setStepNumber(0)
-        if callback:
+        ts.setStepNumber(self.step_count if resume else 0)
+        if dt is not None:
+            ts.setTimeStep(dt)
+        if callback and not resume:
             callback(t0, x.getArray(readonly=True))
         if not self._targets:
             return x.getArray(readonly=True).copy()
@@ -254,8 +275,65 @@ class Integrator:
         return self.step_count
 
 
+def _option_field(key: str, inserted: list[str], scene_options: dict) -> str:
+    """The field that set a PETSc option: the scene's, or ``-key`` from the command line."""
+    if key not in inserted:
+        return f"-{key}"
+    if key == "ts_type":
+        return "time.ts_type"
+    return f"time.petsc.{key}" if key in scene_options else f"PETSc option -{key}"
+
+
+def _option_error(exc: Exception, inserted: list[str], scene_options: dict) -> SceneError:
+    """A :class:`SceneError` naming the PETSc option whose value PETSc rejected.
+
+    PETSc quotes the bad value (``Unknown TS type: foo``, ``Input string abc has no
+    integer value``); the option holding it is named by its scene field, or by ``-name``
+    when it came from the command line.
+    """
+    reason = _first_line(exc)
+    padded = f" {reason.replace(':', ' ')} "
+    quoted = [
+        (len(str(v)), k, str(v))
+        for k, v in PETSc.Options().getAll().items()
+        if str(v) and f" {v} " in padded
+    ]
+    if not quoted:
+        return SceneError("PETSc options", reason)
+    _, key, value = max(quoted)  # the longest quoted value: "foo" rather than a stray "4"
+    return SceneError(
+        _option_field(key, inserted, scene_options), f"PETSc rejected {value!r}: {reason}"
+    )
+
+
 def _first_line(exc: Exception) -> str:
     """The PETSc error's reason line, without its traceback of C frames."""
     lines = [ln.strip() for ln in str(exc).splitlines() if ln.strip()]
     keep = [ln for ln in lines if "failed due to" in ln or "DIVERGED" in ln]
     return (keep or lines or ["PETSc error"])[-1].removeprefix("[0] ")
+
+
+class _OneUnknown:
+    """The smallest system an :class:`Integrator` accepts (for :func:`check_options`)."""
+
+    size = cable_size = 1
+
+    def new_vector(self) -> PETSc.Vec:
+        return PETSc.Vec().createSeq(1, comm=PETSc.COMM_SELF)
+
+    def create_jacobian(self) -> PETSc.Mat:
+        J = PETSc.Mat().createAIJ((1, 1), nnz=1, comm=PETSc.COMM_SELF)
+        J.setUp()
+        return J
+
+
+def check_options(ts_type: str = "ssp", dt: float | None = None, options=None) -> str:
+    """Check a scene's integrator settings with PETSc, without a cable system.
+
+    Returns:
+        The TS type PETSc will use.
+
+    Raises:
+        SceneError: naming the option PETSc rejects.
+    """
+    return Integrator(_OneUnknown(), ts_type=ts_type, dt=dt, options=options).ts_type
