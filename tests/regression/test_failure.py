@@ -1,5 +1,6 @@
 """Numerical failure ends in a diagnosis and keeps the results already written."""
 
+import json
 import subprocess
 import sys
 
@@ -34,3 +35,7 @@ def test_cfl_violation_is_diagnosed_and_partial_results_kept(tmp_path):
         assert not bool(f.attrs["complete"])
         assert "non-finite" in f.attrs["failure"]
         assert len(f["time"]) >= 1
+        assert f.attrs["t_reached"] == f["time"][-1]
+    s = json.loads((out / "summary.json").read_text())
+    assert s["complete"] is False and s["status"] == "failed"
+    assert "non-finite" in s["failure"]

@@ -1,0 +1,102 @@
+"""A run killed at any moment leaves no results.h5, or a readable one: complete, or partial
+and marked incomplete, never a torn file; summary.json never claims an unfinished run."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pytest
+
+from tests.helpers import CASES, ROOT
+
+FLUSH = 0.5  # [s] simulated time between partial writes
+TIMEOUT = 120.0  # [s] wall: the run's first flushes take a few seconds
+
+
+def _spawn(out: Path, *extra: str) -> subprocess.Popen:
+    cmd = [
+        sys.executable,
+        "-m",
+        "fem_mooring",
+        "run",
+        str(CASES / "line2_cyclic.toml"),
+        "--set",
+        "time.t_end=60",
+        "--set",
+        f"output.flush_every={FLUSH}",
+        *extra,
+        "--out",
+        str(out),
+    ]
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    return subprocess.Popen(
+        cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, start_new_session=True
+    )
+
+
+def _t_reached(path: Path) -> float:
+    """The time a readable results.h5 reached, −inf while there is none."""
+    try:
+        with h5py.File(path, "r") as f:
+            return float(f.attrs["t_reached"])
+    except (OSError, KeyError):
+        return -np.inf
+
+
+def _kill(p: subprocess.Popen) -> None:
+    os.killpg(p.pid, signal.SIGKILL)
+    p.wait(timeout=30)
+    p.stderr.close()
+
+
+def check_killed_run(out: Path) -> float | None:
+    """Assert what a killed run left; returns the time its results.h5 reached (None: none)."""
+    summary = out / "summary.json"
+    if summary.exists():  # readable, and never complete for a killed run
+        s = json.loads(summary.read_text())
+        assert s["complete"] is False and s["status"] == "partial"
+    res = out / "results.h5"
+    if not res.exists():
+        return None
+    with h5py.File(res, "r") as f:
+        assert not bool(f.attrs["complete"])
+        t = f["time"][()]
+        assert t.size >= 1 and t[0] == 0.0
+        assert np.all(np.diff(t) > 0)
+        assert float(f.attrs["t_reached"]) == t[-1]
+        for name in ("tension_ends", "position", "velocity", "strain"):
+            d = f[f"lines/line2/{name}"][()]
+            assert d.shape[0] == t.size and np.all(np.isfinite(d)), name
+        return float(t[-1])
+
+
+def test_killed_run_leaves_readable_partial_results(tmp_path):
+    p = _spawn(tmp_path)
+    deadline = time.monotonic() + TIMEOUT
+    try:
+        while _t_reached(tmp_path / "results.h5") < FLUSH:
+            assert p.poll() is None, p.stderr.read().decode()[-2000:]
+            assert time.monotonic() < deadline, "no partial flush in time"
+            time.sleep(0.05)
+    finally:
+        _kill(p)
+    t_end = check_killed_run(tmp_path)
+    assert t_end is not None and t_end >= FLUSH
+    assert t_end < 60.0
+
+
+@pytest.mark.parametrize("delay", [0.3, 2.0, 3.0, 3.5, 4.0, 4.5])
+def test_kill_at_any_moment_never_tears_a_file(tmp_path, delay):
+    """A partial write at every output time (every 0.005 s, each one rewriting the whole
+    growing series): after the first seconds the run spends most of its time writing, so
+    a kill after an arbitrary delay mostly lands while a file is being written."""
+    p = _spawn(tmp_path, "--set", "time.output_dt=0.005", "--set", "output.flush_every=0.005")
+    time.sleep(delay)
+    _kill(p)
+    check_killed_run(tmp_path)
