@@ -221,6 +221,7 @@ def run_scene(
         ck = checkpoint.read(restart)
         checkpoint.check(ck, scene.raw, dynamic.size, integ.ts_type, rec)
     wall_before = ck.wall_time_s if ck else 0.0
+    digest = checkpoint.scene_hash(scene.raw)
 
     def wall() -> float:
         return wall_before + time.perf_counter() - t_start
@@ -239,6 +240,7 @@ def run_scene(
             "ts_type": integ.ts_type,
             "wall_time_s": wall(),
             "restarted_at": ck.time if ck else None,
+            "scene_hash": digest,
         }
 
     def meta(complete: bool, failure: str = "") -> dict:
@@ -254,8 +256,6 @@ def run_scene(
     def write_partial(t: float) -> None:
         write_h5(out / "results.h5", rec, scene_text, meta(False))
         write_json(out / "summary.json", base("partial"), sync=True)
-
-    digest = checkpoint.scene_hash(scene.raw)
 
     def write_checkpoint(t: float, x: np.ndarray) -> None:
         ck_now = checkpoint.Checkpoint(

@@ -4,9 +4,12 @@
                      --workers 2 --out DIR
 
 Each point runs in its own subdirectory ``DIR/<key>=<value>_...``.  A point whose
-``summary.json`` says ``complete`` is skipped on a rerun, so a killed sweep resumes where
-it stopped; a point that fails numerically is recorded with its diagnosis and the sweep
-goes on.  Locally the points run on ``concurrent.futures`` processes; under MPI
+``summary.json`` says ``complete`` (for the same scene) next to a complete ``results.h5``
+is skipped on a rerun, so a killed sweep resumes where it stopped: points that were in
+flight are run again, from their ``checkpoint.h5`` when they wrote one
+(``output.checkpoint_every``).  A point that fails numerically is recorded with its
+diagnosis and the sweep goes on.  Locally the points run on ``concurrent.futures``
+processes; under MPI
 
     mpiexec -n K python -m mpi4py.futures -m fem_mooring sweep ... --executor mpi
 
@@ -53,13 +56,31 @@ def _toml_value(v: str) -> str:
         return v if v in ("true", "false") or v.startswith(("[", '"')) else f'"{v}"'
 
 
+def _restart_point(out: Path, sc) -> Path | None:
+    """The point's own checkpoint, if it holds this scene (else the point starts afresh)."""
+    from . import checkpoint
+
+    f = out / checkpoint.NAME
+    if not f.exists():
+        return None
+    try:
+        ok = checkpoint.read(f).scene_hash == checkpoint.scene_hash(sc.raw)
+    except SceneError:
+        ok = False
+    return f if ok else None
+
+
 def run_point(scene_path: str, sets: list[str], out: str) -> dict:
-    """Run one point (in a worker process); returns its summary or its failure."""
+    """Run one point (in a worker process); returns its summary or its failure.
+
+    A point killed earlier continues from its checkpoint when it has one of this scene.
+    """
     import logging
 
     _init_petsc_self()
     from . import scene as scene_mod
     from .errors import NumericalFailure
+    from .output import write_json
     from .runner import run_scene
 
     logging.getLogger().setLevel(logging.WARNING)
@@ -68,7 +89,8 @@ def run_point(scene_path: str, sets: list[str], out: str) -> dict:
     try:
         sc = scene_mod.load(scene_path, sets)
         text = Path(scene_path).read_text() + "\n# overrides: " + " ".join(sets) + "\n"
-        return run_scene(sc, out_p, text, log=lambda *a: None)
+        restart = _restart_point(out_p, sc)
+        return run_scene(sc, out_p, text, log=lambda *a: None, restart=restart)
     except NumericalFailure as exc:
         s = (
             json.loads((out_p / "summary.json").read_text())
@@ -81,10 +103,11 @@ def run_point(scene_path: str, sets: list[str], out: str) -> dict:
         out_p.mkdir(parents=True, exist_ok=True)
         s = {
             "complete": False,
+            "status": "failed",
             "failure": f"{type(exc).__name__}: {exc}",
             "wall_time_s": time.perf_counter() - t0,
         }
-        (out_p / "summary.json").write_text(json.dumps(s, indent=2))
+        write_json(out_p / "summary.json", s)
         return s
 
 
@@ -103,14 +126,31 @@ def _init_petsc_self() -> None:
         petsc4py._fem_mooring_init = True
 
 
-def is_complete(d: Path) -> bool:
-    """Whether a point directory holds a complete run."""
+def is_complete(d: Path, digest: str | None = None) -> bool:
+    """Whether a point directory holds a complete run (of the scene with hash ``digest``).
+
+    Complete means: ``summary.json`` (written last by a run) says so, its ``scene_hash``
+    is ``digest`` (summaries without one predate the hash and are taken as they are), and
+    ``results.h5`` is readable and says so too.  Partial results, a run killed before its
+    summary, and a point of an edited scene are not complete.
+    """
     f = d / "summary.json"
     if not f.exists():
         return False
     try:
-        return bool(json.loads(f.read_text()).get("complete"))
-    except json.JSONDecodeError:
+        s = json.loads(f.read_text())
+    except (json.JSONDecodeError, UnicodeDecodeError):
+        return False
+    if not (isinstance(s, dict) and s.get("complete") is True):
+        return False
+    if digest is not None and s.get("scene_hash", digest) != digest:
+        return False
+    import h5py
+
+    try:
+        with h5py.File(d / "results.h5", "r") as h:
+            return bool(h.attrs.get("complete", False))
+    except OSError:
         return False
 
 
@@ -135,6 +175,7 @@ def sweep(
 ) -> list[dict]:
     """Run the product of the grids; returns one record per point (grid values + summary)."""
     from . import scene as scene_mod
+    from .checkpoint import scene_hash
 
     scene_mod.load(scene_path, sets)  # validate the base scene once, in this process
     grid = parse_grid(grids)
@@ -142,16 +183,23 @@ def sweep(
     points = [
         list(zip(keys, vals, strict=True)) for vals in itertools.product(*[v for _, v in grid])
     ]
+    digests = {}
     for assign in points:  # validate every point before running any
-        scene_mod.load(scene_path, (sets or []) + [f"{k}={_toml_value(v)}" for k, v in assign])
+        sc = scene_mod.load(scene_path, (sets or []) + [f"{k}={_toml_value(v)}" for k, v in assign])
+        digests[point_name(assign)] = scene_hash(sc.raw)
     out.mkdir(parents=True, exist_ok=True)
-    todo = [a for a in points if not is_complete(out / point_name(a))]
+    todo = [a for a in points if not is_complete(out / point_name(a), digests[point_name(a)])]
     t0 = time.perf_counter()
     print(
         f"sweep: {len(points)} points, {len(points) - len(todo)} already complete",
         file=sys.stderr,
         flush=True,
     )
+    done = 0
+    for a in points:
+        if a not in todo:
+            done += 1
+            _progress(done, len(points), point_name(a), "skipped (already complete)", t0)
     if executor == "mpi":
         from mpi4py.futures import MPIPoolExecutor as Pool
 
@@ -167,10 +215,13 @@ def sweep(
             futs[pool.submit(run_point, str(scene_path), s, str(out / point_name(a)))] = a
         from concurrent.futures import as_completed
 
-        for i, f in enumerate(as_completed(futs), 1):
+        for f in as_completed(futs):
             res = f.result()
             msg = "ok" if res.get("complete") else f"FAILED ({res.get('failure')})"
-            _progress(len(points) - len(todo) + i, len(points), point_name(futs[f]), msg, t0)
+            if res.get("restarted_at") is not None:
+                msg += f" (continued from its checkpoint at t = {res['restarted_at']:g} s)"
+            done += 1
+            _progress(done, len(points), point_name(futs[f]), msg, t0)
     records = []
     for a in points:
         d = out / point_name(a)
