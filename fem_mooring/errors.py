@@ -11,8 +11,15 @@ class SceneError(ValueError):
     """
 
     def __init__(self, field: str, message: str):
-        self.field = field
-        super().__init__(f"{field}: {message}")
+        self.field = _one_line(str(field))
+        super().__init__(f"{self.field}: {_one_line(str(message))}")
+
+
+def _one_line(text: str) -> str:
+    """``text`` with unprintable characters (newlines, controls) escaped: one clean line."""
+    if text.isprintable():
+        return text
+    return "".join(c if c.isprintable() else c.encode("unicode_escape").decode() for c in text)
 
 
 class NumericalFailure(RuntimeError):

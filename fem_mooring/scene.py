@@ -561,6 +561,12 @@ def _body(d: Any, i: int) -> BodySpec:
     keep = d.get("keep_attachment_at_rest", False)
     if not isinstance(keep, bool):
         raise SceneError(f"{path}.keep_attachment_at_rest", f"expected true or false, got {keep!r}")
+    v0 = _vec3(d, "initial_velocity", path, (0.0, 0.0, 0.0))
+    if keep and (v0[1] or v0[2]):
+        raise SceneError(
+            f"{path}.initial_velocity",
+            "keep_attachment_at_rest supports a surge velocity [v_x, 0, 0] [m/s] only",
+        )
     return BodySpec(
         name=_str(d, "name", path, default=f"body{i + 1}"),
         buoy=_str(d, "buoy", path, BUOYS),
@@ -568,7 +574,7 @@ def _body(d: Any, i: int) -> BodySpec:
         n_points=_num(d, "n_points", path, 2, 101, 7, integer=True),
         scales={k: _num(d, k, path, 0.0, 10.0, 1.0) for k in SCALES},
         attachment_position=_vec3(d, "attachment_position", path),
-        initial_velocity=_vec3(d, "initial_velocity", path, (0.0, 0.0, 0.0)),
+        initial_velocity=v0,
         keep_attachment_at_rest=keep,
     )
 
@@ -660,6 +666,8 @@ def load(path: str | Path, sets: list[str] | None = None) -> Scene:
         text = p.read_text()
     except OSError as exc:
         raise SceneError(str(p), f"cannot read scene file ({exc.strerror})") from None
+    except UnicodeDecodeError as exc:
+        raise SceneError(str(p), f"not UTF-8 text (byte {exc.start})") from None
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
