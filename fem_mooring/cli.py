@@ -10,7 +10,9 @@
 
 PETSc options (single dash: ``-ts_type bdf -ts_dt 0.01 -snes_monitor``) pass through to
 PETSc unchanged.  Exit codes: 0 success, 2 bad input (one line naming the field),
-3 numerical failure (results written so far are kept).
+3 numerical failure (results written so far are kept), 128 + N when ``run`` is stopped by
+signal N (Ctrl-C: 130, SIGTERM: 143; the results so far are written, marked incomplete,
+and a checkpoint at the last output time when checkpoints are on).
 
 ``check`` does what ``run`` does before the statics and can reject input: it loads and
 validates the scene, builds the lines, bodies and integrator (``--no-build``: validation
@@ -23,6 +25,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import signal
 import sys
 from pathlib import Path
 
@@ -108,6 +111,23 @@ def _parser() -> argparse.ArgumentParser:
     return p
 
 
+class Stopped(KeyboardInterrupt):
+    """A signal asked the run to stop (raised by the SIGTERM handler of ``run``)."""
+
+    def __init__(self, signum: int):
+        self.signum = signum
+        super().__init__(signal.Signals(signum).name)
+
+
+def _stop_on_sigterm() -> None:
+    """SIGTERM ends ``run`` like Ctrl-C: through the runner, which keeps the results."""
+
+    def handler(signum, frame):
+        raise Stopped(signum)
+
+    signal.signal(signal.SIGTERM, handler)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point; returns the exit code."""
     argv = sys.argv[1:] if argv is None else argv
@@ -145,6 +165,11 @@ def main(argv: list[str] | None = None) -> int:
     except NumericalFailure as exc:
         print(f"fem-mooring: numerical failure: {exc}", file=sys.stderr)
         return 3
+    except KeyboardInterrupt as exc:
+        signum = getattr(exc, "signum", signal.SIGINT)
+        kept = "; the results so far are kept (complete = false)" if args.cmd == "run" else ""
+        print(f"fem-mooring: stopped by {signal.Signals(signum).name}{kept}", file=sys.stderr)
+        return 128 + signum
     return 1
 
 
@@ -161,6 +186,7 @@ def _run(args) -> int:
     from .runner import run_scene
 
     _quiet()
+    _stop_on_sigterm()
     sc = scene_mod.load(args.scene, args.set)
     text = args.scene.read_text()
     if args.set:

@@ -66,10 +66,12 @@ class Recorder:
     def __len__(self) -> int:
         return len(self.times)
 
-    def arrays(self) -> dict[str, np.ndarray]:
-        """Every series as an array, keyed ``time``, ``tension/<k>``, ``position/<k>``,
-        ``velocity/<k>``, ``strain/<k>`` (line index k) and ``body/<i>`` (body index i)."""
-        out = {"time": np.asarray(self.times, float)}
+    def arrays(self, n: int | None = None) -> dict[str, np.ndarray]:
+        """The first ``n`` samples (default all) of every series as arrays, keyed ``time``,
+        ``tension/<k>``, ``position/<k>``, ``velocity/<k>``, ``strain/<k>`` (line index k)
+        and ``body/<i>`` (body index i)."""
+        n = len(self.times) if n is None else n
+        out = {"time": np.asarray(self.times[:n], float)}
         for k in range(len(self.system.lines)):
             for name, data in (
                 ("tension", self.tension[k]),
@@ -77,9 +79,9 @@ class Recorder:
                 ("velocity", self.velocities[k]),
                 ("strain", self.strain[k]),
             ):
-                out[f"{name}/{k}"] = np.asarray(data, float)
+                out[f"{name}/{k}"] = np.asarray(data[:n], float)
         for i in range(self.n_bodies):
-            out[f"body/{i}"] = np.asarray(self.body_states[i], float)
+            out[f"body/{i}"] = np.asarray(self.body_states[i][:n], float)
         return out
 
     def restore(self, arrays: dict[str, np.ndarray]) -> None:
@@ -107,17 +109,48 @@ class Recorder:
 
     def __call__(self, t: float, x: np.ndarray) -> None:
         s = self.system
-        for i in range(self.n_bodies):
-            o = self.nc + 13 * i
-            self.body_states[i].append(np.array(x[o : o + 13]))
+        bodies = [
+            np.array(x[self.nc + 13 * i : self.nc + 13 * (i + 1)]) for i in range(self.n_bodies)
+        ]
         x = x[: self.nc]
-        self.times.append(float(t))
+        rows = []
         for k in range(len(s.lines)):
             vals = s.line_values(k, x)
-            self.tension[k].append([s.end_tension(k, 0, x), s.end_tension(k, 1, x)])
-            self.positions[k].append(vals[..., 0:3].reshape(-1, 3).copy())
-            self.velocities[k].append(vals[..., 3:6].reshape(-1, 3).copy())
-            self.strain[k].append(s.strain(k, x).ravel().copy())
+            rows.append(
+                (
+                    [s.end_tension(k, 0, x), s.end_tension(k, 1, x)],
+                    vals[..., 0:3].reshape(-1, 3).copy(),
+                    vals[..., 3:6].reshape(-1, 3).copy(),
+                    s.strain(k, x).ravel().copy(),
+                )
+            )
+        # append only once everything is computed: an interrupt leaves at most a ragged end
+        for i, b in enumerate(bodies):
+            self.body_states[i].append(b)
+        for k, (T, r, v, e) in enumerate(rows):
+            self.tension[k].append(T)
+            self.positions[k].append(r)
+            self.velocities[k].append(v)
+            self.strain[k].append(e)
+        self.times.append(float(t))
+
+    def _series(self) -> list[list]:
+        return [
+            self.times,
+            *self.body_states,
+            *self.tension,
+            *self.positions,
+            *self.velocities,
+            *self.strain,
+        ]
+
+    def trim(self, n: int | None = None) -> None:
+        """Cut every series to its first ``n`` samples (default: to the shortest series, the
+        samples all series hold after an interrupted :meth:`__call__`)."""
+        series = self._series()
+        n = min(len(a) for a in series) if n is None else n
+        for a in series:
+            del a[n:]
 
 
 def write_h5(path: Path, rec: Recorder, scene_text: str, meta: dict) -> None:

@@ -257,17 +257,33 @@ def run_scene(
         write_h5(out / "results.h5", rec, scene_text, meta(False))
         write_json(out / "summary.json", base("partial"), sync=True)
 
-    def write_checkpoint(t: float, x: np.ndarray) -> None:
+    o = scene.output
+    snap: dict = {}  # the integrator's state at the last output time, for a checkpoint
+
+    def record(t: float, x: np.ndarray) -> None:
+        rec(t, x)
+        if o.checkpoint_every > 0:
+            snap.update(
+                t=float(t),
+                x=np.array(x, copy=True),
+                dt=float(integ.ts.getTimeStep()),
+                steps=integ.steps,
+                rhs_calls=integ.rhs_calls,
+                n=len(rec),
+            )
+
+    def write_checkpoint(t: float | None = None, x=None) -> None:
+        """Checkpoint at the last output time (what ``record`` kept)."""
         ck_now = checkpoint.Checkpoint(
-            state=np.array(x, copy=True),
-            time=float(t),
-            dt=float(integ.ts.getTimeStep()),
-            steps=integ.steps,
-            rhs_calls=integ.rhs_calls,
+            state=snap["x"],
+            time=snap["t"],
+            dt=snap["dt"],
+            steps=snap["steps"],
+            rhs_calls=snap["rhs_calls"],
             wall_time_s=wall(),
             scene_hash=digest,
             ts_type=integ.ts_type,
-            records=rec.arrays(),
+            records=rec.arrays(snap["n"]),
         )
         checkpoint.write(out / checkpoint.NAME, ck_now)
 
@@ -290,9 +306,8 @@ def run_scene(
     times = np.linspace(0.0, ts.t_end, n_out + 1)[1:]
     if ck is not None:
         times = times[len(rec.times) - 1 :]
-    o = scene.output
     writer = PeriodicWriter(
-        rec,
+        record,
         write_partial,
         write_checkpoint,
         flush_every=o.flush_every,
@@ -306,6 +321,14 @@ def run_scene(
         integ.run(x0, t0, times, writer, resume=ck is not None, dt=ck.dt if ck else None)
     except NumericalFailure as exc:
         failure = exc
+    except KeyboardInterrupt:  # Ctrl-C, or SIGTERM under the command: keep what was computed
+        rec.trim()
+        msg = f"interrupted at t = {rec.times[-1] if rec.times else t0:g} s"
+        if snap and snap["n"] <= len(rec):
+            write_checkpoint()
+        write_h5(out / "results.h5", rec, scene_text, meta(False, msg))
+        write_json(out / "summary.json", base("interrupted", msg), sync=True)
+        raise
     summary = base(
         "complete" if failure is None else "failed", None if failure is None else str(failure)
     )

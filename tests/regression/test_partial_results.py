@@ -13,6 +13,7 @@ import h5py
 import numpy as np
 import pytest
 
+from fem_mooring import checkpoint
 from tests.helpers import CASES, ROOT
 
 FLUSH = 0.5  # [s] simulated time between partial writes
@@ -100,3 +101,51 @@ def test_kill_at_any_moment_never_tears_a_file(tmp_path, delay):
     time.sleep(delay)
     _kill(p)
     check_killed_run(tmp_path)
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_stopped_run_keeps_results_to_the_last_output_and_resumes(tmp_path, sig):
+    """Ctrl-C or SIGTERM: results and a checkpoint up to the last output time (not only the
+    last periodic flush), exit 128 + N, one line on stderr; ``--resume`` then finishes."""
+    extra = ["--set", "time.t_end=4", "--set", "output.flush_every=100"]
+    extra += ["--set", "output.checkpoint_every=100"]
+    p = _spawn(tmp_path, *extra)
+    deadline = time.monotonic() + TIMEOUT
+    while _t_reached(tmp_path / "results.h5") < 0:  # the flush at t = 0 after the statics
+        assert p.poll() is None and time.monotonic() < deadline
+        time.sleep(0.05)
+    time.sleep(1.0)  # into the time stepping, long before the next periodic write
+    p.send_signal(sig)
+    _, err = p.communicate(timeout=60)
+    err = err.decode()
+    assert p.returncode == 128 + sig, err[-2000:]
+    assert "Traceback" not in err
+    assert [ln for ln in err.splitlines() if ln.startswith("fem-mooring:")] == [
+        f"fem-mooring: stopped by {sig.name}; the results so far are kept (complete = false)"
+    ]
+    t = check_killed_run_interrupted(tmp_path)
+    assert 0.0 < t < 4.0
+    ck = checkpoint.read(tmp_path / checkpoint.NAME)
+    assert ck.time == t
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    cmd = [sys.executable, "-m", "fem_mooring", "run", str(CASES / "line2_cyclic.toml")]
+    cmd += ["--set", "time.t_end=60", "--set", f"output.flush_every={FLUSH}", *extra]
+    r = subprocess.run(
+        cmd + ["--out", str(tmp_path), "--resume"], capture_output=True, text=True, env=env
+    )
+    assert r.returncode == 0, r.stderr[-2000:]
+    s = json.loads((tmp_path / "summary.json").read_text())
+    assert s["complete"] and s["restarted_at"] == t and s["t_end"] == 4.0
+
+
+def check_killed_run_interrupted(out: Path) -> float:
+    """What a stopped run leaves: partial results saying why, up to the last output."""
+    s = json.loads((out / "summary.json").read_text())
+    assert s["complete"] is False and s["status"] == "interrupted"
+    with h5py.File(out / "results.h5", "r") as f:
+        assert not bool(f.attrs["complete"])
+        t = f["time"][()]
+        assert np.all(np.diff(t) > 0) and f.attrs["t_reached"] == t[-1]
+        assert f.attrs["failure"] == f"interrupted at t = {t[-1]:g} s" == s["failure"]
+        assert f["lines/line2/strain"].shape[0] == t.size
+        return float(t[-1])
