@@ -103,7 +103,7 @@ def test_kill_at_any_moment_never_tears_a_file(tmp_path, delay):
     check_killed_run(tmp_path)
 
 
-@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
 def test_stopped_run_keeps_results_to_the_last_output_and_resumes(tmp_path, sig):
     """Ctrl-C or SIGTERM: results and a checkpoint up to the last output time (not only the
     last periodic flush), exit 128 + N, one line on stderr; ``--resume`` then finishes."""
