@@ -86,6 +86,24 @@ class TimeSpec:
 
 
 @dataclass(frozen=True)
+class OutputSpec:
+    """When a run writes its partial results and checkpoints (``docs/output.md``).
+
+    Attributes:
+        flush_every: simulated time between partial writes of ``results.h5`` [s]
+            (0: only the final write).
+        flush_wall: wall-clock time after which the next output time also flushes [s]
+            (0: no wall-clock cadence).
+        checkpoint_every: simulated time between checkpoints ``checkpoint.h5`` [s]
+            (0: no checkpoints).
+    """
+
+    flush_every: float = 10.0
+    flush_wall: float = 60.0
+    checkpoint_every: float = 0.0
+
+
+@dataclass(frozen=True)
 class BodySpec:
     """A submerged buoy (``buoy`` library).
 
@@ -131,6 +149,7 @@ class Scene:
 
     Attributes:
         name: label.  environment, lines, degree, quadrature_degree, time, statics.
+        bodies, attachments, analysis, output: see the spec classes.
         raw: the scene as a plain dictionary (after ``--set`` overrides), for metadata.
     """
 
@@ -145,6 +164,7 @@ class Scene:
     bodies: list[BodySpec] = field(default_factory=list)
     attachments: list[tuple[int, int, int, int]] = field(default_factory=list)
     analysis: AnalysisSpec = field(default_factory=AnalysisSpec)
+    output: OutputSpec = field(default_factory=OutputSpec)
 
     def fluid(self) -> Fluid:
         """The fluid seen by the lines."""
@@ -435,6 +455,7 @@ def parse(data: dict) -> Scene:
             "statics",
             "bodies",
             "analysis",
+            "output",
         },
     )
     env = _environment(data.get("environment", {}))
@@ -491,6 +512,17 @@ def parse(data: dict) -> Scene:
         bodies=bodies,
         attachments=attachments,
         analysis=_analysis(data.get("analysis", {}), lines, _excitation_period(data)),
+        output=_output(data.get("output", {})),
+    )
+
+
+def _output(d: Any) -> OutputSpec:
+    d = _table(d, "output")
+    _keys(d, "output", {"flush_every", "flush_wall", "checkpoint_every"})
+    return OutputSpec(
+        flush_every=_num(d, "flush_every", "output", 0.0, 1e7, 10.0),
+        flush_wall=_num(d, "flush_wall", "output", 0.0, 1e7, 60.0),
+        checkpoint_every=_num(d, "checkpoint_every", "output", 0.0, 1e7, 0.0),
     )
 
 
@@ -529,6 +561,12 @@ def _body(d: Any, i: int) -> BodySpec:
     keep = d.get("keep_attachment_at_rest", False)
     if not isinstance(keep, bool):
         raise SceneError(f"{path}.keep_attachment_at_rest", f"expected true or false, got {keep!r}")
+    v0 = _vec3(d, "initial_velocity", path, (0.0, 0.0, 0.0))
+    if keep and (v0[1] or v0[2]):
+        raise SceneError(
+            f"{path}.initial_velocity",
+            "keep_attachment_at_rest supports a surge velocity [v_x, 0, 0] [m/s] only",
+        )
     return BodySpec(
         name=_str(d, "name", path, default=f"body{i + 1}"),
         buoy=_str(d, "buoy", path, BUOYS),
@@ -536,7 +574,7 @@ def _body(d: Any, i: int) -> BodySpec:
         n_points=_num(d, "n_points", path, 2, 101, 7, integer=True),
         scales={k: _num(d, k, path, 0.0, 10.0, 1.0) for k in SCALES},
         attachment_position=_vec3(d, "attachment_position", path),
-        initial_velocity=_vec3(d, "initial_velocity", path, (0.0, 0.0, 0.0)),
+        initial_velocity=v0,
         keep_attachment_at_rest=keep,
     )
 
@@ -628,6 +666,8 @@ def load(path: str | Path, sets: list[str] | None = None) -> Scene:
         text = p.read_text()
     except OSError as exc:
         raise SceneError(str(p), f"cannot read scene file ({exc.strerror})") from None
+    except UnicodeDecodeError as exc:
+        raise SceneError(str(p), f"not UTF-8 text (byte {exc.start})") from None
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
