@@ -49,7 +49,10 @@ class Integrator:
         options: extra PETSc options, ``{"ts_ssp_nstages": 9, ...}`` (no leading dash).
         prefix: PETSc options prefix.
         jacobian_lag: implicit types keep a Jacobian for up to this many steps while
-            Newton converges in two iterations (see :meth:`_ijacobian`); 1 = every step.
+            Newton converges in two iterations (see :meth:`_ijacobian`). The default 1
+            builds a fresh Jacobian at every Newton iteration (PETSc's default); a lag of
+            20 was 10× faster on a coarse leg run but lost Newton convergence in the
+            slack–snap of the seed leg at Δt = 5–10 ms (docs/performance.md).
     """
 
     def __init__(
@@ -61,7 +64,7 @@ class Integrator:
         dt: float | None = None,
         options: dict | None = None,
         prefix: str = "",
-        jacobian_lag: int = 20,
+        jacobian_lag: int = 1,
     ):
         self.system = system
         self.cfl = float(cfl)
@@ -161,7 +164,8 @@ class Integrator:
         """
         it = ts.getSNES().getIterationNumber()
         fresh = (
-            self._jac_step is None
+            self.jacobian_lag <= 1
+            or self._jac_step is None
             or self.step_count - self._jac_step >= self.jacobian_lag
             or abs(a - self._jac_shift) > 1e-12 * abs(a)
             or it >= 2
