@@ -1,0 +1,55 @@
+"""Bookkeeping of the work-precision study (verification/bench_trade.py), synthetic rows."""
+
+from __future__ import annotations
+
+import pytest
+
+from verification import bench_trade as bt
+
+
+def _row(code, t, scale, self_err=None):
+    ref = {
+        "tension_range_B": 2e4,
+        "tension_range_C": 4e4,
+        "surge_amplitude": 1.5,
+        "pitch_amplitude": 0.4,
+    }
+    r = {q: v * (1 + scale) for q, v in ref.items()}
+    r.update(code=code, label=f"{code} {t}", wall_time_s=t, family=code)
+    r["error"] = bt.errors(r, ref)
+    if self_err is not None:
+        own = {q: r[q] / (1 + self_err) for q in ref}
+        r["error_self"] = bt.errors(r, own)
+    return r
+
+
+def test_errors_take_the_largest_relative_error():
+    ref = {
+        "tension_range_B": 10.0,
+        "tension_range_C": 20.0,
+        "surge_amplitude": 1.0,
+        "pitch_amplitude": 2.0,
+    }
+    rec = {**ref, "tension_range_C": 21.0, "pitch_amplitude": 1.9}
+    e = bt.errors(rec, ref)
+    assert e["tension_range_C"] == pytest.approx(0.05)
+    assert e["max"] == pytest.approx(0.05)
+
+
+def test_targets_pick_the_cheapest_and_form_the_ratio():
+    ours = [_row("fem", 100.0, 0.005), _row("fem", 50.0, 0.02), _row("fem", 300.0, 0.0005)]
+    md = [_row("md", 1.0, 1.0, self_err=0.005), _row("md", 10.0, 1.0, self_err=0.0001)]
+    t = bt.targets(ours, md)
+    assert t["0.01"]["fem_mooring"]["wall_time_s"] == 100.0
+    assert t["0.01"]["moordyn_vs_our_reference"] is None  # the model floor: never reached
+    assert t["0.01"]["moordyn_vs_own_reference"]["wall_time_s"] == 1.0
+    assert t["0.01"]["ratio_to_moordyn_own"] == pytest.approx(100.0)
+    assert t["0.001"]["fem_mooring"]["wall_time_s"] == 300.0
+    assert t["0.001"]["ratio_to_moordyn_own"] == pytest.approx(30.0)
+
+
+def test_configuration_overrides_name_scene_fields():
+    sets = bt.overrides({"degree": 3, "n1": 4, "n2": 8, "ts": "bdf", "dt": 0.01}, 4.0)
+    assert "discretisation.degree=3" in sets
+    assert "lines.line2.elements=8" in sets
+    assert "time.dt=0.01" in sets and "lines.line2.end.period=4.0" in sets
