@@ -139,7 +139,9 @@ def run_scene(
     else:
         x0 = initial_guess(system)
     ts = scene.time
-    integ = Integrator(dynamic, ts_type=ts.ts_type, cfl=ts.cfl, dt=ts.dt, options=ts.petsc)
+    integ = Integrator(
+        dynamic, ts_type=ts.ts_type, cfl=ts.cfl, dt=ts.dt, options=ts.petsc, force_cfl=ts.force_cfl
+    )
     rec = Recorder(dynamic)
     n_out = int(round(ts.t_end / ts.output_dt))
     times = np.linspace(0.0, ts.t_end, n_out + 1)[1:]

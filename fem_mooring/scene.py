@@ -75,6 +75,8 @@ class TimeSpec:
         t_end: end time [s].  output_dt: output interval [s].  cfl: CFL number [-].
         ts_type: PETSc TS type.  dt: fixed step [s] (None: CFL control).
         petsc: extra PETSc options (keys without the leading dash).
+        force_cfl: run an explicit scheme above its linear stability bound (refused
+            otherwise, see ``docs/stability.md``).
     """
 
     t_end: float
@@ -83,6 +85,7 @@ class TimeSpec:
     ts_type: str = "ssp"
     dt: float | None = None
     petsc: dict = field(default_factory=dict)
+    force_cfl: bool = False
 
 
 @dataclass(frozen=True)
@@ -394,7 +397,9 @@ def _line(d: Any, k: int, materials: dict, env: EnvironmentSpec, bodies=None) ->
 
 def _time(d: Any, period: float | None = None) -> TimeSpec:
     d = _table(d, "time")
-    _keys(d, "time", {"t_end", "periods", "output_dt", "cfl", "ts_type", "dt", "petsc"})
+    _keys(
+        d, "time", {"t_end", "periods", "output_dt", "cfl", "ts_type", "dt", "petsc", "force_cfl"}
+    )
     if "periods" in d:
         if "t_end" in d:
             raise SceneError("time.periods", "give either t_end or periods, not both")
@@ -408,6 +413,9 @@ def _time(d: Any, period: float | None = None) -> TimeSpec:
         if not isinstance(v, str | int | float) or isinstance(v, bool):
             raise SceneError(f"time.petsc.{k}", f"expected a string or number, got {v!r}")
     dt = _num(d, "dt", "time", 0.0, t_end, None, lo_open=True)
+    force = d.get("force_cfl", False)
+    if not isinstance(force, bool):
+        raise SceneError("time.force_cfl", f"expected true or false, got {force!r}")
     return TimeSpec(
         t_end=t_end,
         output_dt=_num(d, "output_dt", "time", 0.0, t_end, min(0.05, t_end), lo_open=True),
@@ -415,6 +423,7 @@ def _time(d: Any, period: float | None = None) -> TimeSpec:
         ts_type=_str(d, "ts_type", "time", default="ssp"),
         dt=dt,
         petsc={k: str(v) for k, v in petsc.items()},
+        force_cfl=force,
     )
 
 

@@ -433,6 +433,37 @@ class CableSystem:
                 dt = min(dt, cfl * line.h**2 * line.spec.gamma0 / (law.damping * p2**2))
         return float(dt)
 
+    def source_eigenvalues(self, x: np.ndarray | None = None) -> np.ndarray:
+        """Stiffest eigenvalues [1/s] of the distributed forces, linearised at ``x``.
+
+        Per line with the seabed term, the damped spring of a node in contact,
+        λ = −σ/2 ± (σ²/4 − ω²)^½ with σ = c_b d/γ0 and ω² = k_b d/γ0; with friction, the
+        rate −μ k_b d p/(v_μ γ0) at the current largest penetration p; with drag, the rate
+        −ρ d max(C_Dn, π C_Dt)(|v| + |u_f|)/γ0.  The mass is γ0 alone (added mass only
+        slows these modes).  An explicit step needs Δt λ inside the scheme's stability
+        region (:func:`fem_mooring.stability.stable_step`).
+        """
+        eig: list[complex] = []
+        flow = float(np.linalg.norm(self.fluid.current) + np.linalg.norm(self.fluid.oscillation))
+        for k, line in enumerate(self.lines):
+            spec, g0, d = line.spec, line.spec.gamma0, line.spec.diameter
+            vals = self.line_values(k, x)
+            bed = spec.terms.get("seabed")
+            if bed is not None:
+                sig, om2 = bed["damping"] * d / g0, bed["stiffness"] * d / g0
+                root = np.sqrt(complex(sig * sig / 4.0 - om2))
+                eig += [-sig / 2.0 + root, -sig / 2.0 - root]
+                pen = max(float(np.max(-self.env_data.depth - vals[..., 2])), 0.0)
+                mu = bed["friction"] * bed["stiffness"] * d * pen / (bed["velocity_scale"] * g0)
+                eig.append(-mu)
+            drag = spec.terms.get("drag")
+            if drag is not None:
+                speed = float(np.max(np.linalg.norm(vals[..., 3:6], axis=-1))) + flow
+                cmax = max(drag["cdn"], math.pi * drag["cdt"])
+                eig.append(-self.env_data.rho * d * cmax * speed / g0)
+        eig = np.asarray(eig, dtype=complex)
+        return eig[np.abs(eig) > 0.0]
+
     def locate_node(self, node: int) -> tuple[int, int]:
         """(line, element) of a node index."""
         for k, nodes in enumerate(self.line_nodes):

@@ -1,0 +1,210 @@
+"""Mechanical energy of the cable lines and the power their ends feed in.
+
+For the lines of a :class:`fem_mooring.system.CableSystem` in still water,
+
+    E = Σ_nodes w (½ γ0 |v|² + ½ m_a |v_n|² + W(ε) + w_g r_z + ½ k_b d p²),
+
+with the Gauss weights w of the nodes, the strain energy W(ε) = Σ_i C_i ε^(i+1)/(i + 1)
+(ε > 0), the net weight w_g = γ0 g (1 − ρ/ρ_c) (lines with ``gravity``) and the seabed
+penetration p (lines with ``seabed``).  A moving end feeds the power F·v_b, with F the
+numerical flux at that end (the force on the line).  Tension, gravity and the seabed
+spring conserve E − W_in, W_in = ∫ Σ_ends F·v_b dt; drag in still water, internal damping,
+seabed damping and friction, and the LLF jumps only dissipate it.  The normal added mass
+adds the non-conservative power ½ v·Ȧ v (Ȧ from the turning tangent), which is small.
+
+:class:`EnergyBalance` accumulates W_in step by step (trapezoidal rule) and reports the
+growth of E − W_in beyond its initial value, relative to an energy scale.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .ends import Force, Motion
+
+
+def applicable(system) -> str | None:
+    """``None`` if E − W_in of the lines of ``system`` can only decrease, else why not.
+
+    Needs still water and ends whose data are plain constants (no manufactured sources,
+    no Froude–Krylov forcing).  For a coupled system the balance is that of its lines: the
+    body attachments are moving ends whose work is counted in W_in.
+    """
+    cable = getattr(system, "cable", system)
+    if not cable.fluid.still:
+        return "moving fluid (current or oscillating flow feeds energy)"
+    for line in cable.lines:
+        if line.spec.source is not None:
+            return f"line {line.spec.name!r} has a prescribed source"
+        if "froude_krylov" in line.spec.terms and cable.fluid.accelerates:
+            return "Froude–Krylov forcing"
+        for end in line.ends:
+            if isinstance(end, Motion) and not hasattr(end.velocity, "value"):
+                return f"line {line.spec.name!r} has an end velocity given as an expression"
+            if isinstance(end, Force) and not hasattr(end.force, "value"):
+                return f"line {line.spec.name!r} has an end force given as an expression"
+    return None
+
+
+def line_energy(system, x: np.ndarray, k: int) -> dict[str, float]:
+    """Kinetic, strain, gravity and seabed energy [J] of line k, and their total."""
+    X = np.asarray(x)[: system.size].reshape(-1, 9)
+    env = system.env_data
+    line = system.lines[k]
+    spec = line.spec
+    nodes = system.line_nodes[k].ravel()
+    w = system.node_weight[nodes]
+    r, v, q = X[nodes, 0:3], X[nodes, 3:6], X[nodes, 6:9]
+    stretch = np.linalg.norm(q, axis=1)
+    eps = np.maximum(stretch - 1.0, 0.0)
+    kin = 0.5 * spec.gamma0 * np.einsum("ij,ij->i", v, v)
+    ma = system.node_added_mass[nodes]
+    if np.any(ma):
+        t = q / np.maximum(stretch, 1e-300)[:, None]
+        vn = v - np.einsum("ij,ij->i", t, v)[:, None] * t
+        kin = kin + 0.5 * ma * np.einsum("ij,ij->i", vn, vn)
+    W = sum(ci * eps ** (i + 2) / (i + 2) for i, ci in enumerate(spec.law.coefficients))
+    out = {"kinetic": float(w @ kin), "strain": float(w @ W), "gravity": 0.0, "seabed": 0.0}
+    if "gravity" in spec.terms:
+        wg = spec.gamma0 * env.g * (1.0 - env.rho / spec.density)
+        out["gravity"] = float(w @ (wg * r[:, 2]))
+    if "seabed" in spec.terms:
+        kb = spec.terms["seabed"]["stiffness"]
+        p = np.maximum(-env.depth - r[:, 2], 0.0)
+        out["seabed"] = float(w @ (0.5 * kb * spec.diameter * p * p))
+    out["total"] = out["kinetic"] + out["strain"] + out["gravity"] + out["seabed"]
+    return out
+
+
+def energy(system, x: np.ndarray) -> dict[str, float]:
+    """Kinetic, strain, gravity and seabed energy [J] of all lines, and their total."""
+    parts = [line_energy(system, x, k) for k in range(len(system.lines))]
+    return {key: sum(p[key] for p in parts) for key in parts[0]}
+
+
+def line_end_power(system, x: np.ndarray, k: int) -> float:
+    """Power [W] fed into line k by its ends: Σ F·v_b (F the numerical flux at the end)."""
+    P = 0.0
+    for which, end in enumerate(system.lines[k].ends):
+        if isinstance(end, Motion):
+            vb = np.asarray(end.velocity.value, float)
+            if np.any(vb):
+                P -= float(system.end_force(k, which, x) @ vb)
+        elif isinstance(end, Force):
+            f = np.asarray(end.force.value, float)
+            if np.any(f):
+                P += float(f @ system.end_values(k, which, x)[3:6])
+    return P
+
+
+def end_power(system, x: np.ndarray) -> float:
+    """Power [W] fed into all lines by their ends."""
+    return sum(line_end_power(system, x, k) for k in range(len(system.lines)))
+
+
+class EnergyBalance:
+    """E(t) − W_in(t) of every line of a (cable or coupled) system, updated once per step.
+
+    Args:
+        system: a cable system, or a coupled system (its lines are balanced; the bodies
+            move the attached ends), see :func:`applicable`.
+        t0: start time [s].  x0: the initial state.
+        theta: weight of the step's end in the quadrature of the end work,
+            W += Δt ((1 − θ) P_n + θ P_{n+1}): ½ (trapezoidal) for explicit Runge–Kutta and
+            Crank–Nicolson, 1 for backward Euler and BDF (their own quadrature of a power).
+
+    Attributes:
+        growth: max over the checks and lines of E − W_in − (E − W_in)(t0) [J] (≥ 0).
+        worst: name of the line where that growth is largest.
+        scale: the energy scale [J]: the largest kinetic energy, plus the largest change of
+            the potential energy, plus the largest |W_in| so far, floored at 1e-9 of the
+            initial strain energy (and at 1 µJ).
+    """
+
+    def __init__(self, system, t0: float, x0: np.ndarray, theta: float = 0.5):
+        self.dynamic = system
+        self.system = getattr(system, "cable", system)
+        self.theta = float(theta)
+        cab = self.system
+        self.names = [ln.spec.name for ln in cab.lines]
+        n = len(self.names)
+        self.t = t0
+        self._set_ends(t0, x0)
+        xc = np.asarray(x0)[: cab.size]
+        parts = [line_energy(cab, xc, k) for k in range(n)]
+        self.e0 = np.array([p["total"] for p in parts])
+        self.v0 = np.array([p["total"] - p["kinetic"] for p in parts])
+        self.floor = max(1e-9 * abs(sum(p["strain"] for p in parts)), 1e-6)
+        self.power = np.array([line_end_power(cab, xc, k) for k in range(n)])
+        self.work = np.zeros(n)
+        self.growth = 0.0
+        self.worst = self.names[0]
+        self.kin_max = sum(p["kinetic"] for p in parts)
+        self.dv_max = 0.0
+        self.work_max = 0.0
+        self.last = self.e0.copy()
+
+    def _set_ends(self, t: float, x: np.ndarray) -> None:
+        """End data at (t, x): prescribed motions at t, body attachments from x."""
+        for line in self.system.lines:
+            for end in line.ends:
+                if isinstance(end, Motion) and end.motion is not None:
+                    end.update(t)
+        if self.dynamic is not self.system and np.all(np.isfinite(x)):
+            self.dynamic.set_end_data(x)
+
+    def step(self, t: float, x: np.ndarray, check: bool = True) -> float:
+        """Advance to the state ``x`` at time ``t``; returns the relative growth [-].
+
+        The end work is integrated at every call; the energies are evaluated (and the
+        growth updated) only when ``check`` is true.
+        """
+        s = self.system
+        self._set_ends(t, x)
+        xc = np.asarray(x)[: s.size]
+        n = len(self.names)
+        p = np.array([line_end_power(s, xc, k) for k in range(n)])
+        self.work += ((1.0 - self.theta) * self.power + self.theta * p) * (t - self.t)
+        self.power, self.t = p, t
+        if not check:
+            return self.relative_growth
+        parts = [line_energy(s, xc, k) for k in range(n)]
+        tot = np.array([q["total"] for q in parts])
+        kin = sum(q["kinetic"] for q in parts)
+        self.last = tot
+        self.kin_max = max(self.kin_max, kin)
+        self.dv_max = max(self.dv_max, abs(float(np.sum(tot - self.v0)) - kin))
+        self.work_max = max(self.work_max, abs(float(np.sum(self.work))))
+        g = tot - self.work - self.e0
+        i = int(np.argmax(g))
+        if g[i] > self.growth:
+            self.growth, self.worst = float(g[i]), self.names[i]
+        return self.relative_growth
+
+    @property
+    def scale(self) -> float:
+        """Energy scale [J] of the motion so far."""
+        return max(self.kin_max + self.dv_max + self.work_max, self.floor)
+
+    @property
+    def relative_growth(self) -> float:
+        """growth / scale [-]."""
+        g = self.growth / self.scale
+        return g if math.isfinite(g) else math.inf
+
+    @property
+    def drift(self) -> float:
+        """Σ (E − W_in)(t) − (E − W_in)(t0) over the scale [-] (negative: dissipated)."""
+        return float(np.sum(self.last - self.work - self.e0)) / self.scale
+
+
+__all__ = [
+    "EnergyBalance",
+    "applicable",
+    "end_power",
+    "energy",
+    "line_end_power",
+    "line_energy",
+]
