@@ -52,6 +52,13 @@ def dg_vector_space(domain, degree: int, dim: int):
     return fem.functionspace(domain, el)
 
 
+def dg0_space(domain):
+    """Piecewise-constant scalar space (one value per cell)."""
+    if LEGACY:
+        return fem.FunctionSpace(domain, ("DG", 0))
+    return fem.functionspace(domain, ("DG", 0))
+
+
 def interval_mesh(points: np.ndarray, cells: np.ndarray):
     """A 1D mesh (gdim 1) from vertex coordinates ``points`` (n,) and ``cells`` (m, 2)."""
     x = np.asarray(points, dtype=np.float64).reshape(-1, 1)

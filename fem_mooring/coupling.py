@@ -176,6 +176,9 @@ class CoupledSystem:
     def stable_dt(self, cfl: float, x=None) -> float:
         return self.cable.stable_dt(cfl, None if x is None else x[: self.nc])
 
+    def prepare_step(self, x) -> None:
+        self.cable.prepare_step(x[: self.nc])
+
     def source_eigenvalues(self, x=None):
         return self.cable.source_eigenvalues(None if x is None else x[: self.nc])
 

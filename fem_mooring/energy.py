@@ -113,7 +113,9 @@ class EnergyBalance:
         t0: start time [s].  x0: the initial state.
         theta: weight of the step's end in the quadrature of the end work,
             W += Δt ((1 − θ) P_n + θ P_{n+1}): ½ (trapezoidal) for explicit Runge–Kutta and
-            Crank–Nicolson, 1 for backward Euler and BDF (their own quadrature of a power).
+            Crank–Nicolson, 1 for backward Euler (the integrator's own quadrature).
+        bdf2: integrate the work with the variable-step BDF2 formula instead (PETSc's BDF
+            of order 2, which starts with one backward-Euler step).
 
     Attributes:
         growth: max over the checks and lines of E − W_in − (E − W_in)(t0) [J] (≥ 0).
@@ -123,10 +125,12 @@ class EnergyBalance:
             initial strain energy (and at 1 µJ).
     """
 
-    def __init__(self, system, t0: float, x0: np.ndarray, theta: float = 0.5):
+    def __init__(self, system, t0: float, x0: np.ndarray, theta: float = 0.5, bdf2: bool = False):
         self.dynamic = system
         self.system = getattr(system, "cable", system)
         self.theta = float(theta)
+        self.bdf2 = bool(bdf2)
+        self._prev: tuple[float, np.ndarray] | None = None  # (t, W) one step back (BDF2)
         cab = self.system
         self.names = [ln.spec.name for ln in cab.lines]
         n = len(self.names)
@@ -166,8 +170,7 @@ class EnergyBalance:
         xc = np.asarray(x)[: s.size]
         n = len(self.names)
         p = np.array([line_end_power(s, xc, k) for k in range(n)])
-        self.work += ((1.0 - self.theta) * self.power + self.theta * p) * (t - self.t)
-        self.power, self.t = p, t
+        self._integrate(t, p)
         if not check:
             return self.relative_growth
         parts = [line_energy(s, xc, k) for k in range(n)]
@@ -182,6 +185,20 @@ class EnergyBalance:
         if g[i] > self.growth:
             self.growth, self.worst = float(g[i]), self.names[i]
         return self.relative_growth
+
+    def _integrate(self, t: float, p: np.ndarray) -> None:
+        """Advance W_in to t with the power p at t."""
+        h = t - self.t
+        if self.bdf2 and self._prev is not None:
+            t1, w1 = self._prev
+            om = h / (self.t - t1)
+            new = ((1 + om) * self.work - om * om / (1 + om) * w1 + h * p) * (1 + om) / (1 + 2 * om)
+        elif self.bdf2:
+            new = self.work + h * p
+        else:
+            new = self.work + ((1.0 - self.theta) * self.power + self.theta * p) * h
+        self._prev = (self.t, self.work.copy())
+        self.work, self.power, self.t = new, p, t
 
     @property
     def scale(self) -> float:

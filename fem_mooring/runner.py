@@ -24,6 +24,7 @@ def build_system(scene: Scene) -> CableSystem:
         env=Environment(g=e.g, rho=e.rho, depth=e.depth),
         fluid=scene.fluid(),
         quadrature_degree=scene.quadrature_degree,
+        viscosity=scene.viscosity,
     )
 
 

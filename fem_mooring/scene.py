@@ -24,6 +24,7 @@ from .fluid import Fluid
 from .laws import LAW_NAMES, Law, make_law
 from .line import EndSpec, LineSpec
 from .terms import TERM_PARAMS, TERMS
+from .viscosity import LIMITERS, VISCOSITY_PARAMS, ViscositySpec
 
 REQUIRED = object()
 MAX_DEGREE = 10
@@ -135,6 +136,8 @@ class Scene:
     Attributes:
         name: label.  environment, lines, degree, quadrature_degree, time, statics.
         raw: the scene as a plain dictionary (after ``--set`` overrides), for metadata.
+        viscosity: the shock-capturing parameters when ``[discretisation] limiter =
+            "viscosity"``, else None (off, the default).
     """
 
     name: str
@@ -148,6 +151,7 @@ class Scene:
     bodies: list[BodySpec] = field(default_factory=list)
     attachments: list[tuple[int, int, int, int]] = field(default_factory=list)
     analysis: AnalysisSpec = field(default_factory=AnalysisSpec)
+    viscosity: ViscositySpec | None = None
 
     def fluid(self) -> Fluid:
         """The fluid seen by the lines."""
@@ -466,9 +470,10 @@ def parse(data: dict) -> Scene:
     if len(set(names)) != len(names):
         raise SceneError("lines", f"line names must be unique, got {names}")
     disc = _table(data.get("discretisation", {}), "discretisation")
-    _keys(disc, "discretisation", {"degree", "quadrature_degree"})
+    _keys(disc, "discretisation", {"degree", "quadrature_degree", "limiter", "viscosity"})
     degree = _num(disc, "degree", "discretisation", 1, MAX_DEGREE, 4, integer=True)
     qd = _num(disc, "quadrature_degree", "discretisation", 1, 40, None, integer=True)
+    viscosity = _viscosity(disc)
     if "time" not in data:
         raise SceneError("time", "missing (required)")
     st = data.get("statics", {"enabled": True})
@@ -500,6 +505,25 @@ def parse(data: dict) -> Scene:
         bodies=bodies,
         attachments=attachments,
         analysis=_analysis(data.get("analysis", {}), lines, _excitation_period(data)),
+        viscosity=viscosity,
+    )
+
+
+def _viscosity(disc: dict) -> ViscositySpec | None:
+    """Shock-capturing parameters of ``[discretisation]`` (None when the limiter is off)."""
+    limiter = _str(disc, "limiter", "discretisation", LIMITERS, default="none")
+    table = _table(disc.get("viscosity", {}), "discretisation.viscosity")
+    _keys(table, "discretisation.viscosity", VISCOSITY_PARAMS)
+    if table and limiter != "viscosity":
+        raise SceneError("discretisation.viscosity", 'used only with limiter = "viscosity"')
+    if limiter == "none":
+        return None
+    p = "discretisation.viscosity"
+    return ViscositySpec(
+        **{
+            k: _num(table, k, p, lo, hi, default)
+            for k, (default, lo, hi) in VISCOSITY_PARAMS.items()
+        }
     )
 
 

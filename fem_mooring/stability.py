@@ -254,7 +254,9 @@ def stable_step(scheme: Scheme, eigenvalues: np.ndarray) -> float:
     radii = stability_radii(scheme)
     phi = np.clip(np.abs(np.angle(lam)), ANGLES[0], ANGLES[-1])
     i = np.clip(np.searchsorted(ANGLES, phi), 1, len(ANGLES) - 1)
-    rho = np.minimum(radii[i - 1], radii[i])  # the smaller neighbour: conservative
+    rho = np.minimum(radii[i - 1], radii[i])  # between two directions: the smaller radius
+    on = np.isclose(ANGLES[i], phi, rtol=0.0, atol=1e-12)
+    rho = np.where(on, radii[i], rho)  # on a tabulated direction: its radius
     return float(np.min(rho / np.abs(lam)))
 
 

@@ -21,6 +21,7 @@ from .fluid import Fluid
 from .line import EndSpec, LineSpec
 from .mesh import END, START, build_mesh
 from .terms import AddedMass, CableState, Source, Tension, make_term
+from .viscosity import ArtificialViscosity, ViscositySpec
 
 
 @dataclass
@@ -101,6 +102,8 @@ class CableSystem:
         fluid: :class:`fem_mooring.fluid.Fluid` (still water by default).
         quadrature_degree: degree of the rule for the non-mass terms (default 2P + 2:
             P + 2 Gauss points, one more than the nodes, to limit aliasing).
+        viscosity: shock capturing by artificial viscosity (:mod:`fem_mooring.viscosity`);
+            None (the default) leaves it out of the form.
     """
 
     def __init__(
@@ -111,6 +114,7 @@ class CableSystem:
         env: Environment | None = None,
         fluid: Fluid | None = None,
         quadrature_degree: int | None = None,
+        viscosity: ViscositySpec | None = None,
     ):
         self.specs = lines
         self.degree = P = int(degree)
@@ -128,8 +132,11 @@ class CableSystem:
         self.env = _Consts(dom, g=e.g, rho=e.rho, seabed_z=-e.depth, load_factor=1.0)
         self.qdeg = quadrature_degree or 2 * P + 2
         self.lines = [LineModel(s, k, self) for k, s in enumerate(lines)]
+        self.shock = None if viscosity is None else ArtificialViscosity(self, viscosity)
         self._build_forms()
         self._build_layout()
+        if self.shock is not None:
+            self.shock.setup()
 
     # ---------------------------------------------------------------- forms ----------
     def state(self, line: LineModel, u, udot) -> CableState:
@@ -170,6 +177,8 @@ class CableSystem:
         npl = n("+")
         g0 = line.props.gamma0
         Tvec = line.tension.flux(st)
+        if self.shock is not None:  # element-wise artificial Kelvin–Voigt stress
+            Tvec = Tvec + self.shock.nu * g0 * st.qdot
         lam = line.tension.wave_speed(st)
         lam_f = ufl.max_value(lam("+"), lam("-"))
         v, q = st.v, st.q
@@ -213,7 +222,7 @@ class CableSystem:
             R_q = rq if R_q is None else R_q + rq
             R_v = rv if R_v is None else R_v + rv
             M = m if M is None else M + m
-        self.viscous = any(ln.needs_strain_rate for ln in self.lines)
+        self.viscous = self.shock is not None or any(ln.needs_strain_rate for ln in self.lines)
         self.ufl_residual = R_r + R_q + R_v
         if self.viscous:
             self.form_q = compat.compile_form(R_q)
@@ -276,6 +285,11 @@ class CableSystem:
         self._inv_w = 1.0 / self.node_weight
 
     # ----------------------------------------------------------------- RHS -----------
+    def prepare_step(self, x: np.ndarray) -> None:
+        """Before a time step from state ``x``: update the artificial viscosity (if any)."""
+        if self.shock is not None:
+            self.shock.update(x)
+
     def update_time(self, t: float) -> None:
         """Set t in the form and in every end's boundary data."""
         self.t.value = t
@@ -363,13 +377,19 @@ class CableSystem:
         imp = math.sqrt(k_t * line.spec.gamma0)  # λ γ0
         vb = line.ends[which].velocity.value
         c = T / stretch * n
-        return np.array(
+        force = np.array(
             [
                 -(c * qx - imp * (vx - vb[0])),
                 -(c * qy - imp * (vy - vb[1])),
                 -(c * qz - imp * (vz - vb[2])),
             ]
         )
+        if self.shock is not None:  # the artificial stress ν γ0 q_t n is part of the flux
+            e = 0 if which == 0 else -1
+            nu = self.shock.nu.x.array[self.shock._dofs[k][e]]
+            qd = w @ self.udot.x.array.reshape(-1, 9)[nodes, 6:9]
+            force -= nu * line.spec.gamma0 * n * qd
+        return force
 
     # ----------------------------------------------------------- diagnostics ---------
     def nodal(self, x: np.ndarray | None = None) -> np.ndarray:
@@ -420,7 +440,8 @@ class CableSystem:
         """Largest step with CFL number ``cfl`` over all lines.
 
         Hyperbolic limit λ Δt (2P + 1)/h ≤ CFL on the current tangent wave speed λ, and, for
-        a visco-elastic law, the parabolic limit (ξ/γ0) Δt (2P + 1)²/h² ≤ CFL.
+        a visco-elastic law, the parabolic limit (ξ/γ0) Δt (2P + 1)²/h² ≤ CFL; with shock
+        capturing, the same parabolic limit on the line's largest artificial viscosity ν.
         """
         dt = np.inf
         p2 = 2 * self.degree + 1
@@ -431,6 +452,8 @@ class CableSystem:
             dt = min(dt, cfl * line.h / (lam * p2))
             if law.viscous:
                 dt = min(dt, cfl * line.h**2 * line.spec.gamma0 / (law.damping * p2**2))
+            if self.shock is not None and self.shock.line_max[k] > 0.0:
+                dt = min(dt, cfl * line.h**2 / (self.shock.line_max[k] * p2**2))
         return float(dt)
 
     def source_eigenvalues(self, x: np.ndarray | None = None) -> np.ndarray:

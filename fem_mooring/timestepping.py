@@ -176,6 +176,9 @@ class Integrator:
     def _prestep(self, ts):
         t = ts.getTime()
         x = ts.getSolution().getArray(readonly=True)
+        prepare = getattr(self.system, "prepare_step", None)
+        if prepare is not None:
+            prepare(x)
         if self.adaptive:
             dt = ts.getTimeStep()
         elif self.fixed_dt:

@@ -119,7 +119,9 @@ def simulate(cell: Cell, t_end: float, step_scale: float = 1.0) -> dict:
         )
         trace = Trace(dyn)
         if energy_mod.applicable(dyn) is None:
-            balance = energy_mod.EnergyBalance(dyn, 0.0, x0, work_theta(cell))
+            balance = energy_mod.EnergyBalance(
+                dyn, 0.0, x0, work_theta(cell), bdf2=cell.ts_type == "bdf"
+            )
 
             def monitor(ts, step, t, X):
                 if step > 0:
@@ -147,7 +149,7 @@ def simulate(cell: Cell, t_end: float, step_scale: float = 1.0) -> dict:
 
 def work_theta(cell: Cell) -> float:
     """End-work quadrature weight θ matching the integrator (see ``EnergyBalance``)."""
-    if cell.ts_type in ("beuler", "bdf"):
+    if cell.ts_type == "beuler":
         return 1.0
     if cell.ts_type == "theta":
         o = dict(cell.options)

@@ -8,6 +8,7 @@ files in ``cases/`` with overrides, or from small dictionaries validated by
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -89,6 +90,7 @@ def single_line(
     statics: bool = True,
     seabed: dict | None = None,
     output_dt: float = 0.05,
+    discretisation: dict | None = None,
 ) -> Callable[[float], Scene]:
     """One line of the seed rope's mass and diameter in 90 m of still water."""
 
@@ -112,7 +114,7 @@ def single_line(
                         "end": end,
                     }
                 ],
-                "discretisation": {"degree": degree},
+                "discretisation": {"degree": degree, **(discretisation or {})},
                 "time": {"t_end": t_end, "output_dt": min(output_dt, t_end)},
                 "statics": {"enabled": statics},
             }
@@ -184,7 +186,7 @@ def _implicit_cells() -> list[Cell]:
                     ts_type=ts_type,
                     dt=dt,
                     options=opts,
-                    output_dt=max(dt, 0.05),
+                    output_dt=dt * math.ceil(0.05 / dt - 1e-9),
                 )
             )
     out.append(
