@@ -4,6 +4,7 @@
     fem-mooring sweep SCENE.toml --grid key=v1,v2 [--grid ...] --workers N --out DIR
     fem-mooring verify mms [--degrees 1,2,3] [--elements 2,4,8,16] [--cases a,b]
                            [--temporal] [--json PATH]
+    fem-mooring verify extremes [--fast] [--only TEXT] [--json PATH] [--markdown PATH]
     fem-mooring bench cable [--quick] [--json PATH]
 
 PETSc options (single dash: ``-ts_type bdf -ts_dt 0.01 -snes_monitor``) pass through to
@@ -83,6 +84,11 @@ def _parser() -> argparse.ArgumentParser:
     m.add_argument("--cases", default="")
     m.add_argument("--temporal", action="store_true", help="also the time-order study")
     m.add_argument("--json", type=Path, default=None)
+    x = vs.add_parser("extremes", help="stability matrix at the extremes (docs/stability.md)")
+    x.add_argument("--fast", action="store_true", help="the fast subset of the test suite")
+    x.add_argument("--only", default="", help="only cells whose group or label contain TEXT")
+    x.add_argument("--json", type=Path, default=None)
+    x.add_argument("--markdown", type=Path, default=None)
     b = sub.add_parser("bench", help="benchmarks")
     bs = b.add_subparsers(dest="bench", required=True)
     c = bs.add_parser("cable", help="Line 2 alone, cyclic fairlead, 50 s")
@@ -152,6 +158,8 @@ def _run(args) -> int:
 
 
 def _verify(args) -> int:
+    if args.study == "extremes":
+        return _extremes(args)
     from verification import mms
 
     _quiet()
@@ -184,6 +192,24 @@ def _verify(args) -> int:
         args.json.parent.mkdir(parents=True, exist_ok=True)
         write_json(args.json, records)
     return 0
+
+
+def _extremes(args) -> int:
+    from verification import extremes
+
+    _quiet()
+    result = extremes.run_matrix(args.fast, args.only, extremes.show)
+    table = extremes.markdown(result)
+    print(table)
+    if args.json:
+        from .output import write_json
+
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        write_json(args.json, result)
+    if args.markdown:
+        args.markdown.parent.mkdir(parents=True, exist_ok=True)
+        args.markdown.write_text(table + "\n")
+    return 1 if result["summary"]["undetected"] else 0
 
 
 def _bench(args) -> int:

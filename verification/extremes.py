@@ -56,6 +56,7 @@ class Trace:
     def __call__(self, t: float, x: np.ndarray) -> None:
         s = self.system
         self.finite &= bool(np.all(np.isfinite(x)))
+        x = x[: s.size]
         ends, tmax, tmin = [], 0.0, math.inf
         for k, line in enumerate(s.lines):
             ends += [s.end_tension(k, 0, x), s.end_tension(k, 1, x)]
@@ -102,7 +103,7 @@ def simulate(cell: Cell, t_end: float, step_scale: float = 1.0) -> dict:
     """Run one cell (with its step scaled by ``step_scale``); returns the raw record."""
     from fem_mooring.timestepping import Integrator
 
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     rec: dict = {"failure": None, "error": None}
     trace = None
     balance = None
@@ -142,6 +143,7 @@ def simulate(cell: Cell, t_end: float, step_scale: float = 1.0) -> dict:
     except Exception as exc:  # noqa: BLE001 - an undiagnosed crash is an outcome here
         rec["error"] = f"{type(exc).__name__}: {exc}"
     rec["wall_time_s"] = time.perf_counter() - t0
+    rec["cpu_time_s"] = time.process_time() - c0
     rec["trace"] = trace
     rec["balance"] = balance
     return rec
@@ -174,6 +176,7 @@ def classify(cell: Cell, run: dict, ref: dict | None) -> dict:
         "steps": run.get("steps"),
         "dofs": run.get("dofs"),
         "wall_time_s": run["wall_time_s"] + (ref["wall_time_s"] if ref else 0.0),
+        "cpu_time_s": run["cpu_time_s"] + (ref["cpu_time_s"] if ref else 0.0),
         "message": run["failure"] or run["error"] or "",
         "checks": [],
         "peak_tension": None,
@@ -193,10 +196,10 @@ def classify(cell: Cell, run: dict, ref: dict | None) -> dict:
     if run["error"]:
         out["outcome"] = "undetected"
         out["checks"].append("crashed without a diagnosis")
-        return out
+        return _finite(out)
     if run["failure"]:
         out["outcome"] = "diagnosed"
-        return out
+        return _finite(out)
     bad = out["checks"]
     if not tr.finite:
         bad.append("non-finite state at an output")
@@ -220,7 +223,14 @@ def classify(cell: Cell, run: dict, ref: dict | None) -> dict:
                     f"tension history {dh:.2e} from the half-step reference (> {TOL_HISTORY:g})"
                 )
     out["outcome"] = "undetected" if bad else "valid"
-    return out
+    return _finite(out)
+
+
+def _finite(rec: dict) -> dict:
+    """Non-finite numbers as None (JSON has no NaN); the checks say what happened."""
+    return {
+        k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in rec.items()
+    }
 
 
 def run_cell(cell: Cell, fast: bool = False) -> dict:
@@ -247,7 +257,7 @@ def run_matrix(
     fast: bool = False, only: str = "", progress: Callable[[dict], None] | None = None
 ) -> dict:
     """Run every selected cell; returns ``{"cells": [...], "summary": {...}}``."""
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     records = []
     for cell in select(fast, only):
         rec = run_cell(cell, fast)
@@ -259,7 +269,12 @@ def run_matrix(
     return {
         "fast": fast,
         "cells": records,
-        "summary": {**counts, "cells": len(records), "wall_time_s": time.perf_counter() - t0},
+        "summary": {
+            **counts,
+            "cells": len(records),
+            "wall_time_s": time.perf_counter() - t0,
+            "cpu_time_s": time.process_time() - c0,
+        },
         "tolerances": {"energy": TOL_ENERGY, "peak": TOL_PEAK, "history": TOL_HISTORY},
     }
 
@@ -315,7 +330,8 @@ def markdown(result: dict) -> str:
     s = result["summary"]
     out.append(
         f"{s['cells']} cells: {s['valid']} valid, {s['diagnosed']} diagnosed failures, "
-        f"{s['undetected']} undetected failures; wall time {s['wall_time_s']:.0f} s."
+        f"{s['undetected']} undetected failures; wall time {s['wall_time_s']:.0f} s "
+        f"(CPU time of the process {s['cpu_time_s']:.0f} s)."
     )
     return "\n".join(out)
 

@@ -20,6 +20,8 @@ def test_cfl_violation_is_diagnosed_and_partial_results_kept(tmp_path):
         "time.t_end=5",
         "--set",
         "time.cfl=4.0",
+        "--set",
+        "time.force_cfl=true",
         "--out",
         str(out),
     ]
