@@ -21,6 +21,7 @@ test: setup
 verify: setup
 	$(PY) -m pytest -m slow tests
 	$(PY) -m fem_mooring verify mms --temporal --json $(OUT)/mms.json
+	$(PY) -m fem_mooring verify extremes --json $(OUT)/extremes.json --markdown $(OUT)/extremes.md
 	$(PY) verification/fig11_drag.py --out $(OUT)/fig11_drag.png
 
 bench: setup

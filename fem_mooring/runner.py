@@ -141,7 +141,13 @@ def run_scene(
         x0 = initial_guess(system)
     ts = scene.time
     integ = Integrator(
-        dynamic, ts_type=ts.ts_type, cfl=ts.cfl, dt=ts.dt, options=ts.petsc, force_cfl=ts.force_cfl
+        dynamic,
+        ts_type=ts.ts_type,
+        cfl=ts.cfl,
+        dt=ts.dt,
+        options=ts.petsc,
+        force_cfl=ts.force_cfl,
+        resolution_guard=scene.resolution_guard,
     )
     rec = Recorder(dynamic)
     n_out = int(round(ts.t_end / ts.output_dt))

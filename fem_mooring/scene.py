@@ -138,6 +138,8 @@ class Scene:
         raw: the scene as a plain dictionary (after ``--set`` overrides), for metadata.
         viscosity: the shock-capturing parameters when ``[discretisation] limiter =
             "viscosity"``, else None (off, the default).
+        resolution_guard: stop a run without shock capturing at an unresolved slack–taut
+            front (``[discretisation] resolution_guard``, default true).
     """
 
     name: str
@@ -152,6 +154,7 @@ class Scene:
     attachments: list[tuple[int, int, int, int]] = field(default_factory=list)
     analysis: AnalysisSpec = field(default_factory=AnalysisSpec)
     viscosity: ViscositySpec | None = None
+    resolution_guard: bool = True
 
     def fluid(self) -> Fluid:
         """The fluid seen by the lines."""
@@ -470,10 +473,19 @@ def parse(data: dict) -> Scene:
     if len(set(names)) != len(names):
         raise SceneError("lines", f"line names must be unique, got {names}")
     disc = _table(data.get("discretisation", {}), "discretisation")
-    _keys(disc, "discretisation", {"degree", "quadrature_degree", "limiter", "viscosity"})
+    _keys(
+        disc,
+        "discretisation",
+        {"degree", "quadrature_degree", "limiter", "viscosity", "resolution_guard"},
+    )
     degree = _num(disc, "degree", "discretisation", 1, MAX_DEGREE, 4, integer=True)
     qd = _num(disc, "quadrature_degree", "discretisation", 1, 40, None, integer=True)
     viscosity = _viscosity(disc)
+    guard = disc.get("resolution_guard", True)
+    if not isinstance(guard, bool):
+        raise SceneError(
+            "discretisation.resolution_guard", f"expected true or false, got {guard!r}"
+        )
     if "time" not in data:
         raise SceneError("time", "missing (required)")
     st = data.get("statics", {"enabled": True})
@@ -506,6 +518,7 @@ def parse(data: dict) -> Scene:
         attachments=attachments,
         analysis=_analysis(data.get("analysis", {}), lines, _excitation_period(data)),
         viscosity=viscosity,
+        resolution_guard=guard,
     )
 
 

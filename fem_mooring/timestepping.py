@@ -22,6 +22,7 @@ from petsc4py import PETSc
 from . import energy as _energy
 from .errors import NumericalFailure, SceneError
 from .stability import METHOD_OPTIONS, Scheme, cfl_bound, stable_step
+from .viscosity import FrontGuard
 
 EXPLICIT_TYPES = {"ssp", "rk", "euler"}
 UNSUPPORTED_TYPES = {
@@ -62,6 +63,9 @@ class Integrator:
             balance E − W_in grows by more than :data:`ENERGY_GROWTH_TOL` of its scale (only
             for systems where it can only decrease, :func:`fem_mooring.energy.applicable`;
             the implicit types offered are A-stable).
+        resolution_guard: stop with :class:`NumericalFailure` at a slack–taut front the
+            mesh does not resolve (:class:`fem_mooring.viscosity.FrontGuard`), unless the
+            system has shock capturing.
     """
 
     def __init__(
@@ -75,6 +79,7 @@ class Integrator:
         prefix: str = "",
         force_cfl: bool = False,
         energy_guard: bool = True,
+        resolution_guard: bool = True,
     ):
         self.system = system
         self.cfl = float(cfl)
@@ -143,6 +148,10 @@ class Integrator:
                     "time.force_cfl = true to run anyway",
                 )
         self.energy_guard = bool(energy_guard)
+        cable = getattr(system, "cable", system)
+        self.fronts = None
+        if resolution_guard and getattr(cable, "shock", True) is None:
+            self.fronts = FrontGuard(cable)
         self.balance: _energy.EnergyBalance | None = None
         self._dt_step = self.dt_nominal
         self.ts = ts
@@ -240,11 +249,32 @@ class Integrator:
             self.failure = self._energy_failure(t)
             ts.setConvergedReason(PETSc.TS.ConvergedReason.DIVERGED_STEP_REJECTED)
             return
+        if check and self.fronts is not None:
+            hit = self.fronts.check(x[: self.system.cable_size])
+            if hit is not None:
+                self.failure = self._front_failure(t, *hit)
+                ts.setConvergedReason(PETSc.TS.ConvergedReason.DIVERGED_STEP_REJECTED)
+                return
         self._last_good[:] = x
         while self._targets and t >= self._targets[0] - 1e-9 * max(1.0, self._targets[0]):
             self._targets.pop(0)
             if self._callback:
                 self._callback(t, x)
+
+    def _front_failure(self, t: float, s: float, k: int, e: int) -> NumericalFailure:
+        """Diagnosis of an unresolved slack–taut front (snap load)."""
+        name = self.system.lines[k].spec.name
+        return NumericalFailure(
+            f"unresolved slack–taut front (snap load) at t = {t:.6g} s in line {name!r}, "
+            f"element {e}: smoothness indicator log10 S = {s:.2f} above "
+            f"{self.fronts.level:g}, where shock capturing would be fully on; tensions "
+            "after it depend on the step size.  Refine the line (more elements), set "
+            'discretisation.limiter = "viscosity", or discretisation.resolution_guard = '
+            "false to accept",
+            time=t,
+            line=name,
+            element=e,
+        )
 
     def _energy_failure(self, t: float) -> NumericalFailure:
         """Diagnosis of a growing energy balance: unstable step, or unresolved front."""

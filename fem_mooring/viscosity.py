@@ -34,10 +34,14 @@ LIMITERS = ("none", "viscosity")
 VISCOSITY_PARAMS: dict[str, tuple[float, float, float]] = {
     # name: (default, min, max)
     "coefficient": (0.5, 1e-3, 10.0),
-    "threshold": (-5.0, -16.0, 0.0),
+    "threshold": (-6.0, -16.0, 0.0),
     "width": (1.0, 0.05, 8.0),
 }
 """Parameters of ``[discretisation.viscosity]``: c_ν [-], s_0 [decades], κ [decades]."""
+
+UNRESOLVED_LEVEL = VISCOSITY_PARAMS["threshold"][0] + VISCOSITY_PARAMS["width"][0]
+"""Indicator s_e above which a slack–taut front is unresolved: where the default shock
+capturing would be fully on [-]."""
 
 
 @dataclass(frozen=True)
@@ -85,6 +89,46 @@ def ramp(s: np.ndarray, threshold: float, width: float) -> np.ndarray:
     s = np.asarray(s, float)
     z = np.clip((s - threshold) / width, -1.0, 1.0)
     return 0.5 * (1.0 + np.sin(0.5 * np.pi * z))
+
+
+def line_indicators(system, x: np.ndarray | None = None) -> list[np.ndarray]:
+    """log10 S_e of q in every element of every line of ``system`` [-] (limiter on or off)."""
+    out = []
+    for k, line in enumerate(system.lines):
+        vinv = np.linalg.inv(legendre_vandermonde(line.ref_nodes))
+        out.append(smoothness(system.line_values(k, x)[..., 6:9], vinv))
+    return out
+
+
+class FrontGuard:
+    """Finds slack–taut fronts the mesh does not resolve (for runs without the limiter).
+
+    A front element has nodes both slack (ε ≤ 0) and taut (ε > 0); it is unresolved when
+    its indicator s_e exceeds ``level``.  Smooth taut or smooth slack lines, however
+    coarse, have no front element.
+
+    Args:
+        system: the cable system.  level: the indicator level [-].
+    """
+
+    def __init__(self, system, level: float = UNRESOLVED_LEVEL):
+        self.system, self.level = system, level
+        self._vinv = [np.linalg.inv(legendre_vandermonde(ln.ref_nodes)) for ln in system.lines]
+
+    def check(self, x: np.ndarray) -> tuple[float, int, int] | None:
+        """(s_e, line, element) of the worst unresolved front at state ``x``, or None."""
+        worst = None
+        for k, vinv in enumerate(self._vinv):
+            vals = self.system.line_values(k, x)
+            eps = np.linalg.norm(vals[..., 6:9], axis=-1) - 1.0
+            front = (eps.min(axis=1) <= 0.0) & (eps.max(axis=1) > 0.0)
+            if not front.any():
+                continue
+            s = np.where(front, smoothness(vals[..., 6:9], vinv), -np.inf)
+            e = int(np.argmax(s))
+            if s[e] > self.level and (worst is None or s[e] > worst[0]):
+                worst = (float(s[e]), k, e)
+        return worst
 
 
 class ArtificialViscosity:
@@ -140,11 +184,14 @@ class ArtificialViscosity:
 
 
 __all__ = [
+    "UNRESOLVED_LEVEL",
+    "FrontGuard",
     "LIMITERS",
     "VISCOSITY_PARAMS",
     "ArtificialViscosity",
     "ViscositySpec",
     "legendre_vandermonde",
+    "line_indicators",
     "ramp",
     "smoothness",
 ]

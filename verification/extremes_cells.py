@@ -155,11 +155,11 @@ def _fairlead(center, amplitude=0.5, period=5.0, ramp=1.0) -> dict:
 def _cfl_cells() -> list[Cell]:
     base = line2(["lines.line2.end.ramp_periods=1.0"])
     out = [
-        Cell("cfl", f"CFL {c:g}", base, 10.0, 2.0 if c in (0.5, 1.5) else None, cfl=c)
+        Cell("cfl", f"CFL {c:g}", base, 6.0, 1.0 if c in (0.5, 1.5) else None, cfl=c)
         for c in (0.1, 0.5, 0.9, 1.5, 3.0)
     ]
     out += [
-        Cell("cfl", f"CFL {c:g} forced", base, 10.0, 2.0, cfl=c, force_cfl=True, reference=False)
+        Cell("cfl", f"CFL {c:g} forced", base, 6.0, 1.0, cfl=c, force_cfl=True, reference=False)
         for c in (1.5, 3.0)
     ]
     return out
@@ -181,7 +181,7 @@ def _implicit_cells() -> list[Cell]:
                     "implicit",
                     f"{ts_type} Δt {dt:g}",
                     base,
-                    10.0,
+                    6.0,
                     fast,
                     ts_type=ts_type,
                     dt=dt,
@@ -219,8 +219,8 @@ def _degree_cells() -> list[Cell]:
             f"discretisation.degree={p}",
             f"lines.line2.elements={n}",
         ]
-        fast = 2.0 if p in (1, 8) else None
-        out.append(Cell("degree", f"P = {p}, N = {n}", line2(sets), 10.0, fast))
+        fast = 1.0 if p == 8 else None
+        out.append(Cell("degree", f"P = {p}, N = {n}", line2(sets), 6.0, fast))
     return out
 
 
@@ -235,60 +235,77 @@ def _stiffness_cells() -> list[Cell]:
             "discretisation.degree=2",
             "lines.line2.end.ramp_periods=0.5",
         ]
-        fast = 1.0 if e in (3, 10) else None
-        out.append(Cell("stiffness", f"EA = 1e{e} N", line2(sets), 5.0, fast))
+        fast = {3: 1.0, 10: 0.1}.get(e)
+        out.append(Cell("stiffness", f"EA = 1e{e} N", line2(sets), 4.0, fast))
     return out
+
+
+VISCOSITY = 'discretisation.limiter="viscosity"'
+"""Override that turns shock capturing on with its default parameters."""
 
 
 def _snap_cells() -> list[Cell]:
-    out = [
-        Cell("snap", f"leg D0, T_p = 4 s, a = {a:g} m", leg(a), 16.0, None, output_dt=0.02)
-        for a in (0.5, 1.0, 2.0, 5.0)
-    ]
-    drop = single_line(
-        length=100.0,
-        start=[0.0, 0.0, -80.0],
-        end={"type": "fixed", "position": [80.0, 0.0, -80.0]},
-        law=_linear(EA_ROPE),
-        terms=["gravity", "added_mass", "drag", "seabed"],
-        elements=10,
-        degree=2,
-        statics=False,
-    )
-    out.append(
-        Cell("snap", "slack line dropped on the seabed", drop, 20.0, 3.0, initial=straight_slack)
-    )
+    out = []
+    for a in (0.5, 1.0, 2.0, 5.0):
+        label = f"leg D0, T_p = 4 s, a = {a:g} m"
+        out.append(Cell("snap", label, leg(a), 16.0, None, output_dt=0.02))
+        if a >= 2.0:
+            out.append(
+                Cell("snap", label + ", viscosity", leg(a, [VISCOSITY]), 16.0, None, output_dt=0.02)
+            )
+    for lim in (None, {"limiter": "viscosity"}):
+        drop = single_line(
+            length=100.0,
+            start=[0.0, 0.0, -86.0],
+            end={"type": "fixed", "position": [80.0, 0.0, -86.0]},
+            law=_linear(EA_ROPE),
+            terms=["gravity", "added_mass", "drag", "seabed"],
+            elements=10,
+            degree=2,
+            statics=False,
+            discretisation=lim,
+        )
+        label = "slack line dropped on the seabed" + (", viscosity" if lim else "")
+        out.append(Cell("snap", label, drop, 20.0, 2.5, initial=straight_slack))
     return out
 
 
+def kicked(speed: float) -> Callable:
+    """Initial state: the static equilibrium plus v = speed · sin(π s/L) ẑ [m/s]."""
+
+    def initial(system) -> np.ndarray:
+        from fem_mooring.statics import StaticSolver
+
+        x = StaticSolver(system).solve()
+        X = x.reshape(-1, 9)
+        for k, line in enumerate(system.lines):
+            nodes = system.line_nodes[k].ravel()
+            X[nodes, 5] = speed * np.sin(np.pi * line.s_nodes.ravel() / line.spec.length)
+        return x
+
+    return initial
+
+
 def _long_cells() -> list[Cell]:
-    soft = single_line(
-        length=100.0,
-        start=[0.0, 0.0, -50.0],
-        end={"type": "fixed", "position": [80.0, 0.0, -50.0]},
-        law=_linear(1e4),
-        terms=["gravity"],
-        elements=4,
-        degree=2,
-        statics=False,
-        output_dt=10.0,
-    )
-    rope = single_line(
-        length=100.0,
-        start=[0.0, 0.0, -50.0],
-        end={"type": "fixed", "position": [80.0, 0.0, -50.0]},
-        law=_linear(EA_ROPE),
-        terms=["gravity"],
-        elements=4,
-        degree=2,
-        statics=False,
-        output_dt=10.0,
-    )
+    def hanging(ea: float, statics: bool) -> Callable[[float], Scene]:
+        return single_line(
+            length=100.0,
+            start=[0.0, 0.0, -50.0],
+            end={"type": "fixed", "position": [80.0, 0.0, -50.0]},
+            law=_linear(ea),
+            terms=["gravity"],
+            elements=4,
+            degree=2,
+            statics=statics,
+            output_dt=10.0,
+        )
+
+    cn = (("ts_theta_theta", "0.5"), ("ts_theta_endpoint", "1"))
     return [
         Cell(
             "long",
-            "no damping, no drag, EA = 1e4 N, 1e4 s",
-            soft,
+            "EA = 1e4 N, dropped slack, 1e4 s",
+            hanging(1e4, False),
             1.0e4,
             100.0,
             initial=straight_slack,
@@ -297,13 +314,26 @@ def _long_cells() -> list[Cell]:
         ),
         Cell(
             "long",
-            "no damping, no drag, seed rope, 1e4 s",
-            rope,
+            "seed rope, static + 1 m/s kick, 1e4 s",
+            hanging(EA_ROPE, True),
             1.0e4,
             None,
             ts_type="theta",
             dt=0.5,
-            options=(("ts_theta_theta", "0.5"), ("ts_theta_endpoint", "1")),
+            options=cn,
+            initial=kicked(1.0),
+            reference=False,
+            output_dt=10.0,
+        ),
+        Cell(
+            "long",
+            "seed rope, dropped slack, 1e4 s",
+            hanging(EA_ROPE, False),
+            1.0e4,
+            None,
+            ts_type="theta",
+            dt=0.5,
+            options=cn,
             initial=straight_slack,
             reference=False,
             output_dt=10.0,
@@ -319,16 +349,52 @@ def _pretension_cells() -> list[Cell]:
         ("exactly unstretched, no gravity", 0.0, ["added_mass", "drag"]),
         ("exactly unstretched, with gravity", 0.0, ["gravity", "added_mass", "drag"]),
     ):
+        for lim in (None, {"limiter": "viscosity"}):
+            sc = single_line(
+                length=span / (1.0 + strain),
+                start=[0.0, 0.0, -50.0],
+                end=_fairlead([span, 0.0, -50.0], ramp=1.0),
+                law=_linear(EA_ROPE),
+                terms=terms,
+                elements=10,
+                degree=4,
+                discretisation=lim,
+            )
+            name = label + (", viscosity" if lim else "")
+            out.append(Cell("pretension", name, sc, 10.0, 2.0 if lim is None else None))
+    return out
+
+
+def _bound_cells() -> list[Cell]:
+    """Forced CFL at 0.97 and 1.03 times the computed bound on a conservative line."""
+    from fem_mooring.stability import Scheme, cfl_bound
+
+    ssp = Scheme("ssp", (("ts_ssp_type", "rks3"), ("ts_ssp_nstages", "4")))
+    out = []
+    for p, n in ((2, 17), (4, 10), (8, 6)):
         sc = single_line(
-            length=span / (1.0 + strain),
+            length=180.0,
             start=[0.0, 0.0, -50.0],
-            end=_fairlead([span, 0.0, -50.0], ramp=1.0),
+            end=_fairlead([180.0 * 1.003, 0.0, -50.0], ramp=1.0),
             law=_linear(EA_ROPE),
-            terms=terms,
-            elements=10,
-            degree=4,
+            terms=[],
+            elements=n,
+            degree=p,
         )
-        out.append(Cell("pretension", label, sc, 10.0, 2.0))
+        bound = cfl_bound(ssp, p)
+        for f in (0.97, 1.03):
+            out.append(
+                Cell(
+                    "bound",
+                    f"P = {p}, CFL = {f:g} × {bound:.3f}",
+                    sc,
+                    3.0,
+                    None,
+                    cfl=f * bound,
+                    force_cfl=True,
+                    reference=False,
+                )
+            )
     return out
 
 
@@ -342,7 +408,8 @@ def all_cells() -> list[Cell]:
         *_snap_cells(),
         *_long_cells(),
         *_pretension_cells(),
+        *_bound_cells(),
     ]
 
 
-__all__ = ["Cell", "all_cells", "leg", "line2", "single_line", "straight_slack"]
+__all__ = ["Cell", "all_cells", "kicked", "leg", "line2", "single_line", "straight_slack"]
