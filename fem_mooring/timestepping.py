@@ -20,8 +20,8 @@ import numpy as np
 from petsc4py import PETSc
 
 from . import energy as _energy
-from .errors import NumericalFailure, SceneError
-from .stability import METHOD_OPTIONS, Scheme, cfl_bound, stable_step
+from . import guards
+from .errors import NumericalFailure
 from .viscosity import FrontGuard
 
 EXPLICIT_TYPES = {"ssp", "rk", "euler"}
@@ -31,12 +31,6 @@ UNSUPPORTED_TYPES = {
     "arkimex": "an IMEX split (explicit RHS + implicit IFunction) is not implemented yet; "
     "use bdf, theta, beuler or cn for implicit stepping",
 }
-ENERGY_GROWTH_TOL = 0.01
-"""Largest growth of E − W_in (``fem_mooring.energy``) over its scale before a run is
-stopped as unstable [-]; stable runs stay below 1e-3 (``docs/stability.md``)."""
-ENERGY_CHECK_EVERY = 8
-"""The energies are evaluated every this many steps (and at output times); the end work
-is integrated at every step."""
 
 
 def _set_default(opts: PETSc.Options, key: str, value, inserted: list) -> None:
@@ -57,15 +51,12 @@ class Integrator:
         dt: a fixed step [s] instead of the CFL control (``-ts_dt`` also fixes it).
         options: extra PETSc options, ``{"ts_ssp_nstages": 9, ...}`` (no leading dash).
         prefix: PETSc options prefix.
-        force_cfl: run an explicit scheme even above its linear stability bound
-            (:func:`fem_mooring.stability.cfl_bound`), which is refused otherwise.
-        energy_guard: stop an explicit run with :class:`NumericalFailure` when the energy
-            balance E − W_in grows by more than :data:`ENERGY_GROWTH_TOL` of its scale (only
-            for systems where it can only decrease, :func:`fem_mooring.energy.applicable`;
-            the implicit types offered are A-stable).
-        resolution_guard: stop with :class:`NumericalFailure` at a slack–taut front the
-            mesh does not resolve (:class:`fem_mooring.viscosity.FrontGuard`), unless the
-            system has shock capturing.
+        force_cfl: run an explicit scheme even above its linear stability bound, which is
+            refused otherwise (:class:`fem_mooring.guards.StepGuard`).
+        energy_guard: stop an explicit run when the energy balance of its lines grows
+            (:mod:`fem_mooring.guards`; the implicit types offered are A-stable).
+        resolution_guard: stop at a slack–taut front the mesh does not resolve, unless the
+            system has shock capturing (:class:`fem_mooring.viscosity.FrontGuard`).
     """
 
     def __init__(
@@ -116,10 +107,7 @@ class Integrator:
         self.dt_nominal = ts.getTimeStep()
         self.fixed_dt = dt is not None or user_dt
         self.explicit = self.ts_type in EXPLICIT_TYPES
-        method = METHOD_OPTIONS.get(self.ts_type, ())
-        self.scheme = Scheme(
-            self.ts_type, tuple((k, opts.getString(k)) for k in method if opts.hasName(k))
-        )
+        self.scheme = guards.scheme_of(self.ts_type, opts)
         if self.explicit:
             ts.setRHSFunction(self._rhs, self.f)
         else:
@@ -136,23 +124,15 @@ class Integrator:
             ts.getSNES().getKSP().getPC().setFromOptions()
         for k in ins:  # scene defaults must not leak into the next integrator
             opts.delValue(k)
-        self.force_cfl = bool(force_cfl)
-        self.cfl_bound = cfl_bound(self.scheme, system.degree) if self.explicit else np.inf
-        if self.explicit and not (self.adaptive or self.fixed_dt or self.force_cfl):
-            if self.cfl > self.cfl_bound:
-                raise SceneError(
-                    "time.cfl",
-                    f"CFL number {self.cfl:g} is above the linear stability bound "
-                    f"{self.cfl_bound:.3g} of {self.scheme.label} at P = {system.degree}; "
-                    "lower it, or set "
-                    "time.force_cfl = true to run anyway",
-                )
+        self.guard = guards.StepGuard(system, self.scheme, self.explicit, self.cfl, force_cfl)
+        if not (self.adaptive or self.fixed_dt):
+            self.guard.refuse_cfl()
+        self.cfl_bound = self.guard.bound
         self.energy_guard = bool(energy_guard)
-        cable = getattr(system, "cable", system)
-        self.fronts = None
-        if resolution_guard and getattr(cable, "shock", True) is None:
-            self.fronts = FrontGuard(cable)
         self.balance: _energy.EnergyBalance | None = None
+        cable = getattr(system, "cable", system)
+        no_limiter = getattr(cable, "shock", True) is None
+        self.fronts = FrontGuard(cable) if resolution_guard and no_limiter else None
         self._dt_step = self.dt_nominal
         self.ts = ts
         self.rhs_calls = 0
@@ -185,54 +165,20 @@ class Integrator:
     def _prestep(self, ts):
         t = ts.getTime()
         x = ts.getSolution().getArray(readonly=True)
-        prepare = getattr(self.system, "prepare_step", None)
-        if prepare is not None:
-            prepare(x)
+        if hasattr(self.system, "prepare_step"):
+            self.system.prepare_step(x)  # e.g. the shock-capturing viscosity
         if self.adaptive:
             dt = ts.getTimeStep()
         elif self.fixed_dt:
             dt = self.dt_nominal
-            if self.explicit and not self.force_cfl:
-                self._check_fixed_step(t, dt, x)
+            self.guard.check_fixed(t, dt, x)
         else:
-            dt = min(self.system.stable_dt(self.cfl, x), self._source_dt(x))
+            dt = self.guard.cfl_step(x)
         target = self._targets[0] if self._targets else np.inf
         if t + dt > target - 1e-12 * max(1.0, abs(target)):
             dt = max(target - t, 1e-300)
         ts.setTimeStep(dt)
         self._dt_step = dt
-
-    def _source_limit(self, x) -> float:
-        """Largest explicit step [s] for the stiff source eigenvalues (inf: none, implicit)."""
-        eig = getattr(self.system, "source_eigenvalues", None)
-        if not self.explicit or eig is None:
-            return np.inf
-        return stable_step(self.scheme, eig(x))
-
-    def _source_dt(self, x) -> float:
-        """The source limit scaled by CFL/bound: the same fraction of the stability region."""
-        frac = self.cfl / self.cfl_bound if self.cfl_bound > 0 else self.cfl
-        return frac * self._source_limit(x)
-
-    def _check_fixed_step(self, t: float, dt: float, x) -> None:
-        """Refuse a fixed explicit step above the stability bound (at the current state)."""
-        c = dt / self.system.stable_dt(1.0, x)
-        fix = "use a smaller time.dt, the CFL control, or time.force_cfl = true"
-        if c > self.cfl_bound:
-            raise NumericalFailure(
-                f"fixed step {dt:.3g} s at t = {t:.6g} s gives CFL number {c:.3g}, above the "
-                f"stability bound {self.cfl_bound:.3g} of {self.scheme.label} at "
-                f"P = {self.system.degree}; {fix}",
-                time=t,
-            )
-        lim = self._source_limit(x)
-        if dt > lim:
-            raise NumericalFailure(
-                f"fixed step {dt:.3g} s at t = {t:.6g} s is above the {lim:.3g} s that the "
-                f"stiff local forces (seabed spring/damper, friction, drag) allow with "
-                f"{self.scheme.label}; {fix}",
-                time=t,
-            )
 
     def _poststep(self, ts):
         self.step_count += 1
@@ -242,69 +188,29 @@ class Integrator:
             ts.setConvergedReason(PETSc.TS.ConvergedReason.DIVERGED_STEP_REJECTED)
             return
         t = ts.getTime()
-        check = self.step_count % ENERGY_CHECK_EVERY == 0 or bool(
-            self._targets and t >= self._targets[0] - 1e-9 * max(1.0, self._targets[0])
-        )
-        if self.balance is not None and self.balance.step(t, x, check) > ENERGY_GROWTH_TOL:
-            self.failure = self._energy_failure(t)
+        self.failure = self._guards(t, x)
+        if self.failure is not None:
             ts.setConvergedReason(PETSc.TS.ConvergedReason.DIVERGED_STEP_REJECTED)
             return
-        if check and self.fronts is not None:
-            hit = self.fronts.check(x[: self.system.cable_size])
-            if hit is not None:
-                self.failure = self._front_failure(t, *hit)
-                ts.setConvergedReason(PETSc.TS.ConvergedReason.DIVERGED_STEP_REJECTED)
-                return
         self._last_good[:] = x
         while self._targets and t >= self._targets[0] - 1e-9 * max(1.0, self._targets[0]):
             self._targets.pop(0)
             if self._callback:
                 self._callback(t, x)
 
-    def _front_failure(self, t: float, s: float, k: int, e: int) -> NumericalFailure:
-        """Diagnosis of an unresolved slack–taut front (snap load)."""
-        name = self.system.lines[k].spec.name
-        return NumericalFailure(
-            f"unresolved slack–taut front (snap load) at t = {t:.6g} s in line {name!r}, "
-            f"element {e}: smoothness indicator log10 S = {s:.2f} above "
-            f"{self.fronts.level:g}, where shock capturing would be fully on; tensions "
-            "after it depend on the step size.  Refine the line (more elements), set "
-            'discretisation.limiter = "viscosity", or discretisation.resolution_guard = '
-            "false to accept",
-            time=t,
-            line=name,
-            element=e,
+    def _guards(self, t: float, x) -> NumericalFailure | None:
+        """The energy and front guards after a step (:mod:`fem_mooring.guards`)."""
+        check = self.step_count % guards.CHECK_EVERY == 0 or bool(
+            self._targets and t >= self._targets[0] - 1e-9 * max(1.0, self._targets[0])
         )
-
-    def _energy_failure(self, t: float) -> NumericalFailure:
-        """Diagnosis of a growing energy balance: unstable step, or unresolved front."""
-        b, dt, x = self.balance, self._dt_step, self._last_good
-        head = (
-            f"energy grew at t = {t:.6g} s in line {b.worst!r}: E − W_in rose by "
-            f"{b.growth:.3g} J ({100 * b.relative_growth:.1f} % of the motion's energy "
-            f"{b.scale:.3g} J) although every term can only dissipate it"
-        )
-        c = dt / self.system.stable_dt(1.0, x)
-        lim = self._source_limit(x)
-        if c > self.cfl_bound or dt > lim:
-            why = (
-                f"; the time integration is unstable: CFL number {c:.3g} against the bound "
-                f"{self.cfl_bound:.3g} of {self.scheme.label} at P = {self.system.degree}"
-                + (
-                    f", step {dt:.3g} s against {lim:.3g} s for the local forces"
-                    if dt > lim
-                    else ""
-                )
-            )
-        else:
-            why = (
-                f"; the step is stable (CFL number {c:.3g} within the bound "
-                f"{self.cfl_bound:.3g} of {self.scheme.label} at P = {self.system.degree}), so "
-                "the spatial discretisation produced it: an unresolved slack–taut front "
-                "(snap load) or tension kink; refine the line (more elements) or set "
-                'discretisation.limiter = "viscosity"'
-            )
-        return NumericalFailure(head + why, time=t, line=b.worst)
+        b = self.balance
+        if b is not None and b.step(t, x, check) > guards.ENERGY_GROWTH_TOL:
+            return guards.energy_failure(self.guard, b, t, self._dt_step, self._last_good)
+        if check and self.fronts is not None:
+            hit = self.fronts.check(x[: self.system.cable_size])
+            if hit is not None:
+                return guards.front_failure(self.system, self.fronts.level, t, *hit)
+        return None
 
     # -- driver -----------------------------------------------------------------------
     def diagnose(self, t: float, dt: float, x: np.ndarray) -> NumericalFailure:
@@ -316,25 +222,7 @@ class Integrator:
         name = s.lines[line].spec.name if line >= 0 else "?"
         if line < 0 and not np.all(np.isfinite(x[nc:])):
             name = "body " + str(int(np.flatnonzero(~np.isfinite(x[nc:]))[0]) // 13)
-        cause = []
-        if self.explicit:
-            try:
-                c = dt / s.stable_dt(1.0, self._last_good)
-                rel = "above" if c > self.cfl_bound else "within"
-                cause.append(
-                    f"CFL number {c:.3g} {rel} the stability bound {self.cfl_bound:.3g} of "
-                    f"{self.scheme.label} at P = {s.degree}"
-                )
-                lim = self._source_limit(self._last_good)
-                if dt > lim:
-                    cause.append(
-                        f"step {dt:.3g} s above the {lim:.3g} s the stiff local forces "
-                        "(seabed spring/damper, friction, drag) allow"
-                    )
-            except Exception:  # noqa: BLE001 - diagnosis must not fail
-                pass
-        else:
-            cause.append(f"implicit step {dt:.3g} s")
+        cause = self.guard.causes(dt, self._last_good)
         slack = None
         try:
             slack = float(np.min(s.strain(line, self._last_good))) if line >= 0 else None
@@ -361,10 +249,9 @@ class Integrator:
         """Integrate from ``t0`` through every time in ``output_times`` in one TS solve.
 
         Steps are shortened to land on the output times; ``callback(t, x)`` is called at
-        ``t0`` and at every output time.  A non-finite state, a fixed explicit step above the
-        stability bound, an energy balance that grows (see ``energy_guard``), or a lost
-        Newton convergence raises :class:`NumericalFailure` after the outputs already
-        delivered.
+        ``t0`` and at every output time.  A non-finite state, a diverged TS or a guard
+        (:mod:`fem_mooring.guards`) raises :class:`NumericalFailure` after the outputs
+        already delivered.
         """
         ts, x = self.ts, self.x
         x.getArray()[:] = x0
@@ -396,38 +283,20 @@ class Integrator:
         reason = ts.getConvergedReason()
         if reason < 0:
             raise NumericalFailure(
-                f"TS diverged at t = {ts.getTime():.6g} s ({_reason_name(reason)}"
-                f"{self._newton_note()}); try a smaller step or another integrator",
+                f"TS diverged at t = {ts.getTime():.6g} s "
+                f"({guards.reason_name(reason, PETSc.TS.ConvergedReason)}"
+                f"{self._newton_note()}); a nonlinear solve failed or the step was rejected",
                 time=ts.getTime(),
             )
         return x.getArray(readonly=True).copy()
 
     def _newton_note(self) -> str:
-        """', Newton: <SNES reason> after n iterations, |F| = ...' for implicit types."""
-        if self.explicit:
-            return ""
-        snes = self.ts.getSNES()
-        r = snes.getConvergedReason()
-        if r >= 0:
-            return ""
-        return (
-            f"; Newton lost convergence: {_reason_name(r, PETSc.SNES.ConvergedReason)} after "
-            f"{snes.getIterationNumber()} iterations, |F| = {snes.getFunctionNorm():.3g}, "
-            f"step {self._dt_step:.3g} s"
-        )
+        return "" if self.explicit else guards.newton_note(self.ts, self._dt_step)
 
     @property
     def steps(self) -> int:
         """Steps taken so far."""
         return self.step_count
-
-
-def _reason_name(code: int, table=PETSc.TS.ConvergedReason) -> str:
-    """The PETSc name of a converged/diverged reason code."""
-    for k in dir(table):
-        if not k.startswith("_") and getattr(table, k) == code:
-            return k
-    return f"reason {code}"
 
 
 def _first_line(exc: Exception) -> str:

@@ -28,7 +28,7 @@ import numpy as np
 
 from fem_mooring import energy as energy_mod
 from fem_mooring.errors import NumericalFailure, SceneError
-from fem_mooring.timestepping import ENERGY_GROWTH_TOL
+from fem_mooring.guards import ENERGY_GROWTH_TOL
 
 from .extremes_cells import Cell, all_cells
 
@@ -292,6 +292,35 @@ GROUPS = {
 }
 
 
+SCHEMES = {
+    "ssp/rks3, 4 stages (default)": ("ssp", (("ts_ssp_type", "rks3"), ("ts_ssp_nstages", "4"))),
+    "ssp/rks3, 9 stages": ("ssp", (("ts_ssp_type", "rks3"), ("ts_ssp_nstages", "9"))),
+    "ssp/rks2, 5 stages": ("ssp", (("ts_ssp_type", "rks2"), ("ts_ssp_nstages", "5"))),
+    "rk/3bs": ("rk", (("ts_rk_type", "3bs"),)),
+    "rk/4": ("rk", (("ts_rk_type", "4"),)),
+    "rk/5dp": ("rk", (("ts_rk_type", "5dp"),)),
+    "euler": ("euler", ()),
+}
+"""Explicit PETSc schemes of the bound table."""
+
+
+def bounds_markdown(degrees=range(1, 9)) -> str:
+    """Table of the computed CFL bounds and stability intervals of the explicit schemes."""
+    from fem_mooring.stability import Scheme, axis_intervals, cfl_bound
+
+    out = [
+        "| scheme | " + " | ".join(f"P = {p}" for p in degrees) + " | real interval | "
+        "imaginary interval |",
+        "|---|" + "---|" * (len(list(degrees)) + 2),
+    ]
+    for label, (ts_type, opts) in SCHEMES.items():
+        sch = Scheme(ts_type, opts)
+        r_real, r_imag = axis_intervals(sch)
+        cells = " | ".join(f"{cfl_bound(sch, p):.3g}" for p in degrees)
+        out.append(f"| {label} | {cells} | {r_real:.3g} | {r_imag:.3g} |")
+    return "\n".join(out)
+
+
 def _fmt(v, f: str, scale: float = 1.0) -> str:
     if v is None:
         return "–"
@@ -299,8 +328,13 @@ def _fmt(v, f: str, scale: float = 1.0) -> str:
 
 
 def markdown(result: dict) -> str:
-    """The matrix as Markdown tables, one per group."""
-    out = []
+    """The matrix as Markdown tables, one per group, after the table of bounds."""
+    out = [
+        "**Linear stability bounds: largest CFL number λ Δt (2P + 1)/h, and the intervals "
+        "of Δt × (damping rate) and Δt × (frequency) on the axes**\n",
+        bounds_markdown(),
+        "",
+    ]
     cells = result["cells"]
     for g, title in GROUPS.items():
         rows = [r for r in cells if r["group"] == g]

@@ -6,9 +6,10 @@ The leg with buoy D0, fairlead circle at T_p = 4 s of amplitude a (the circle of
 at a = 0.5 m does not go slack at T_p = 4 s, see ``docs/stability.md``), SSP-RK3 at CFL
 0.5, P = 4, for ``T_END`` s (the two-period ramp and the first slack–snap cycles).  Each
 run is at (N_1, N_2) = k (5, 10) elements for k in :data:`LEVELS`, without and with
-``limiter = "viscosity"``; the finest unlimited run is the reference.  Reported per run:
-the peak tension at B (end of Line 1), at C (the fairlead, end of Line 2) and at any node,
-the energy balance, the wall time.
+``limiter = "viscosity"``; the finest unlimited run is the reference.  The unlimited runs
+have the unresolved-front guard off (it would stop them: measuring them is the point);
+the energy guard stays on.  Reported per run: the peak tension at B (end of Line 1), at C
+(the fairlead, end of Line 2) and at any node, the energy balance, the wall time.
 """
 
 from __future__ import annotations
@@ -27,7 +28,7 @@ if str(ROOT) not in sys.path:
 
 LEVELS = (1, 2, 4, 6)
 """Refinement factors k of (N_1, N_2) = k (5, 10); the largest, unlimited, is the reference."""
-T_END = 12.0  # [s]
+T_END = 11.0  # [s]
 OUTPUT_DT = 0.01  # [s] tension sampling
 
 
@@ -44,7 +45,7 @@ def run(amplitude: float, level: int, limiter: bool, t_end: float = T_END) -> di
 
     t0, c0 = time.perf_counter(), time.process_time()
     sc, dyn, x0 = _build(cell, t_end)
-    integ = Integrator(dyn, cfl=0.5)
+    integ = Integrator(dyn, cfl=0.5, resolution_guard=False)
     trace = Trace(dyn)
     failure = None
     try:

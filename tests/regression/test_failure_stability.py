@@ -7,10 +7,11 @@ import numpy as np
 import pytest
 
 from fem_mooring.errors import NumericalFailure, SceneError
+from fem_mooring.guards import ENERGY_GROWTH_TOL
 from fem_mooring.runner import build_system
 from fem_mooring.scene import load
 from fem_mooring.statics import StaticSolver
-from fem_mooring.timestepping import ENERGY_GROWTH_TOL, Integrator
+from fem_mooring.timestepping import Integrator
 from tests.helpers import CASES, ROOT
 from verification import extremes_cells as ec
 
@@ -97,11 +98,12 @@ def drop(elements: int):
 def test_seabed_damper_limits_the_explicit_step():
     """N = 4: the CFL step (2.3 ms) exceeds the damper's limit (1.05 ms for SSP-RK3 with four
     stages); without the limit the state became non-finite at t = 5.1 s.  The step follows
-    the damper and the drop completes with a finite state.  (This coarse line trips the
-    energy guard before contact, at 1 % growth: under-resolved, so the guard is off here.)"""
+    the damper and the drop completes with a finite state.  (This coarse line is stopped by
+    the energy guard at 1.7 s and by the front guard at 2.4 s, before contact: both are off
+    here, the subject is the step limit.)"""
     s, x0 = drop(4)
     assert s.stable_dt(0.5, x0) > 2e-3
-    integ, x = run(s, x0, 8.0, cfl=0.5, energy_guard=False)
+    integ, x = run(s, x0, 8.0, cfl=0.5, energy_guard=False, resolution_guard=False)
     assert np.all(np.isfinite(x))
     assert np.min(x.reshape(-1, 9)[:, 2]) < -89.9  # it reached the seabed
 

@@ -1,0 +1,192 @@
+"""What stops a run that cannot give a valid result, and the diagnosis it prints.
+
+The :class:`fem_mooring.timestepping.Integrator` calls these at construction, before and
+after every step:
+
+* :class:`StepGuard` — an explicit scheme's linear stability bound on the CFL number
+  (:func:`fem_mooring.stability.cfl_bound`): a CFL above it is refused unless forced, a
+  fixed step above it stops the run, and the stiff local forces (seabed, friction, drag)
+  limit the step at the same fraction of the stability region;
+* the energy guard — E − W_in of the lines (:class:`fem_mooring.energy.EnergyBalance`)
+  must not grow by more than :data:`ENERGY_GROWTH_TOL` of its scale (explicit runs);
+* the front guard — a slack–taut front the mesh does not resolve
+  (:class:`fem_mooring.viscosity.FrontGuard`, runs without shock capturing);
+* :func:`newton_note` — the SNES reason of a lost Newton convergence (implicit runs).
+
+See ``docs/stability.md`` for the measurements behind the thresholds.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .errors import NumericalFailure, SceneError
+from .stability import METHOD_OPTIONS, Scheme, cfl_bound, stable_step
+
+ENERGY_GROWTH_TOL = 0.01
+"""Largest growth of E − W_in over its scale before a run is stopped [-]."""
+CHECK_EVERY = 8
+"""The energy and front guards look every this many steps (and at output times); the end
+work is integrated at every step."""
+
+_LOCAL = "stiff local forces (seabed spring/damper, friction, drag)"
+
+
+def scheme_of(ts_type: str, opts) -> Scheme:
+    """The :class:`Scheme` of a TS type with its method options from a PETSc options DB."""
+    method = METHOD_OPTIONS.get(ts_type, ())
+    return Scheme(ts_type, tuple((k, opts.getString(k)) for k in method if opts.hasName(k)))
+
+
+class StepGuard:
+    """Step size limits of an explicit scheme and their diagnoses.
+
+    Args:
+        system: the (cable or coupled) system: ``stable_dt``, ``source_eigenvalues``,
+            ``degree``.
+        scheme: the TS scheme.  explicit: whether it is explicit (else no limits).
+        cfl: the CFL number of the step control.  force: accept steps above the bound.
+    """
+
+    def __init__(self, system, scheme: Scheme, explicit: bool, cfl: float, force: bool):
+        self.system, self.scheme, self.explicit = system, scheme, explicit
+        self.cfl, self.force = float(cfl), bool(force)
+        self.bound = cfl_bound(scheme, system.degree) if explicit else np.inf
+
+    def where(self) -> str:
+        """e.g. ``ssp/rks3 (4 stages) at P = 4``."""
+        return f"{self.scheme.label} at P = {self.system.degree}"
+
+    def refuse_cfl(self) -> None:
+        """Raise :class:`SceneError` for a CFL-controlled explicit run above the bound."""
+        if self.explicit and not self.force and self.cfl > self.bound:
+            raise SceneError(
+                "time.cfl",
+                f"CFL number {self.cfl:g} is above the linear stability bound "
+                f"{self.bound:.3g} of {self.where()}; lower it, or set time.force_cfl = true "
+                "to run anyway",
+            )
+
+    def source_limit(self, x) -> float:
+        """Largest explicit step [s] for the stiff local eigenvalues (inf: none/implicit)."""
+        eig = getattr(self.system, "source_eigenvalues", None)
+        if not self.explicit or eig is None:
+            return np.inf
+        return stable_step(self.scheme, eig(x))
+
+    def cfl_step(self, x) -> float:
+        """Step [s] of the CFL control: the CFL step, and the local-force limit scaled by
+        the same fraction CFL/bound of the stability region."""
+        frac = self.cfl / self.bound if self.bound > 0 else self.cfl
+        return min(self.system.stable_dt(self.cfl, x), frac * self.source_limit(x))
+
+    def check_fixed(self, t: float, dt: float, x) -> None:
+        """Raise :class:`NumericalFailure` for a fixed explicit step above a limit."""
+        if not self.explicit or self.force:
+            return
+        c = dt / self.system.stable_dt(1.0, x)
+        fix = "use a smaller time.dt, the CFL control, or time.force_cfl = true"
+        if c > self.bound:
+            raise NumericalFailure(
+                f"fixed step {dt:.3g} s at t = {t:.6g} s gives CFL number {c:.3g}, above the "
+                f"stability bound {self.bound:.3g} of {self.where()}; {fix}",
+                time=t,
+            )
+        lim = self.source_limit(x)
+        if dt > lim:
+            raise NumericalFailure(
+                f"fixed step {dt:.3g} s at t = {t:.6g} s is above the {lim:.3g} s that the "
+                f"{_LOCAL} allow with {self.scheme.label}; {fix}",
+                time=t,
+            )
+
+    def causes(self, dt: float, x) -> list[str]:
+        """The step's CFL number against the bound, and a local-force limit it exceeds."""
+        if not self.explicit:
+            return [f"implicit step {dt:.3g} s"]
+        out = []
+        try:
+            c = dt / self.system.stable_dt(1.0, x)
+            rel = "above" if c > self.bound else "within"
+            out.append(
+                f"CFL number {c:.3g} {rel} the stability bound {self.bound:.3g} of {self.where()}"
+            )
+            lim = self.source_limit(x)
+            if dt > lim:
+                out.append(f"step {dt:.3g} s above the {lim:.3g} s the {_LOCAL} allow")
+        except Exception:  # noqa: BLE001 - a diagnosis must not fail
+            pass
+        return out
+
+    def unstable(self, dt: float, x) -> bool:
+        """Whether the step exceeds the CFL bound or the local-force limit."""
+        return dt / self.system.stable_dt(1.0, x) > self.bound or dt > self.source_limit(x)
+
+
+def energy_failure(guard: StepGuard, balance, t: float, dt: float, x) -> NumericalFailure:
+    """Diagnosis of a growing energy balance: an unstable step, or an unresolved front."""
+    head = (
+        f"energy grew at t = {t:.6g} s in line {balance.worst!r}: E − W_in rose by "
+        f"{balance.growth:.3g} J ({100 * balance.relative_growth:.1f} % of the motion's "
+        f"energy {balance.scale:.3g} J) although every term can only dissipate it"
+    )
+    causes = "; ".join(guard.causes(dt, x))
+    if guard.unstable(dt, x):
+        why = f"; the time integration is unstable: {causes}"
+    else:
+        why = (
+            f"; the step is stable ({causes}), so the spatial discretisation produced it: "
+            "an unresolved slack–taut front (snap load) or tension kink; refine the line "
+            '(more elements) or set discretisation.limiter = "viscosity"'
+        )
+    return NumericalFailure(head + why, time=t, line=balance.worst)
+
+
+def front_failure(system, level: float, t: float, s: float, k: int, e: int) -> NumericalFailure:
+    """Diagnosis of an unresolved slack–taut front (snap load) in element e of line k."""
+    name = system.lines[k].spec.name
+    return NumericalFailure(
+        f"unresolved slack–taut front (snap load) at t = {t:.6g} s in line {name!r}, "
+        f"element {e}: smoothness indicator log10 S = {s:.2f} above {level:g}, where shock "
+        "capturing would be fully on; tensions after it depend on the step size.  Refine the "
+        'line (more elements), set discretisation.limiter = "viscosity", or '
+        "discretisation.resolution_guard = false to accept",
+        time=t,
+        line=name,
+        element=e,
+    )
+
+
+def newton_note(ts, dt: float) -> str:
+    """'; Newton lost convergence: <SNES reason> ...' after a failed implicit step, or ''."""
+    from petsc4py import PETSc
+
+    snes = ts.getSNES()
+    r = snes.getConvergedReason()
+    if r >= 0:
+        return ""
+    return (
+        f"; Newton lost convergence: {reason_name(r, PETSc.SNES.ConvergedReason)} after "
+        f"{snes.getIterationNumber()} iterations, |F| = {snes.getFunctionNorm():.3g}, "
+        f"step {dt:.3g} s"
+    )
+
+
+def reason_name(code: int, table) -> str:
+    """The PETSc name of a converged/diverged reason code."""
+    for k in dir(table):
+        if not k.startswith("_") and getattr(table, k) == code:
+            return k
+    return f"reason {code}"
+
+
+__all__ = [
+    "CHECK_EVERY",
+    "ENERGY_GROWTH_TOL",
+    "StepGuard",
+    "energy_failure",
+    "front_failure",
+    "newton_note",
+    "reason_name",
+    "scheme_of",
+]
