@@ -19,10 +19,26 @@ growth of E − W_in beyond its initial value, relative to an energy scale.
 from __future__ import annotations
 
 import math
+from functools import lru_cache
 
 import numpy as np
 
 from .ends import Force, Motion
+
+
+@lru_cache(maxsize=32)
+def _volume_rule(nodes: tuple[float, ...], degree: int) -> tuple[np.ndarray, np.ndarray]:
+    """(interpolation from the nodes to the Gauss points, weights) of the rule of the given
+    degree on [0, 1]: the rule of the form's volume terms."""
+    xg, wg = np.polynomial.legendre.leggauss(degree // 2 + 1)
+    xg, wg = 0.5 * (xg + 1.0), 0.5 * wg
+    xi = np.asarray(nodes)
+    M = np.ones((len(xg), len(xi)))
+    for j, xj in enumerate(xi):
+        for m, xm in enumerate(xi):
+            if m != j:
+                M[:, j] *= (xg - xm) / (xj - xm)
+    return M, wg
 
 
 def applicable(system) -> str | None:
@@ -71,9 +87,13 @@ def line_energy(system, x: np.ndarray, k: int) -> dict[str, float]:
         wg = spec.gamma0 * env.g * (1.0 - env.rho / spec.density)
         out["gravity"] = float(w @ (wg * r[:, 2]))
     if "seabed" in spec.terms:
+        # at the points of the form's volume rule, where the seabed force is evaluated, so
+        # that the rate of this energy is exactly the power of that force
+        M, wq = _volume_rule(tuple(line.ref_nodes), system.qdeg)
+        z = system.line_values(k, x)[..., 2] @ M.T  # (elements, points)
+        p = np.maximum(-env.depth - z, 0.0)
         kb = spec.terms["seabed"]["stiffness"]
-        p = np.maximum(-env.depth - r[:, 2], 0.0)
-        out["seabed"] = float(w @ (0.5 * kb * spec.diameter * p * p))
+        out["seabed"] = float(line.h * np.sum(wq * 0.5 * kb * spec.diameter * p * p))
     out["total"] = out["kinetic"] + out["strain"] + out["gravity"] + out["seabed"]
     return out
 

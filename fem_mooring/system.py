@@ -133,6 +133,9 @@ class CableSystem:
         self.qdeg = quadrature_degree or 2 * P + 2
         self.lines = [LineModel(s, k, self) for k, s in enumerate(lines)]
         self.shock = None if viscosity is None else ArtificialViscosity(self, viscosity)
+        if self.shock is not None:  # element-wise artificial Kelvin–Voigt damping ν γ0
+            for line in self.lines:
+                line.tension.extra_damping = self.shock.nu * line.props.gamma0
         self._build_forms()
         self._build_layout()
         if self.shock is not None:
@@ -177,8 +180,6 @@ class CableSystem:
         npl = n("+")
         g0 = line.props.gamma0
         Tvec = line.tension.flux(st)
-        if self.shock is not None:  # element-wise artificial Kelvin–Voigt stress
-            Tvec = Tvec + self.shock.nu * g0 * st.qdot
         lam = line.tension.wave_speed(st)
         lam_f = ufl.max_value(lam("+"), lam("-"))
         v, q = st.v, st.q
@@ -222,7 +223,7 @@ class CableSystem:
             R_q = rq if R_q is None else R_q + rq
             R_v = rv if R_v is None else R_v + rv
             M = m if M is None else M + m
-        self.viscous = self.shock is not None or any(ln.needs_strain_rate for ln in self.lines)
+        self.viscous = any(ln.needs_strain_rate for ln in self.lines)
         self.ufl_residual = R_r + R_q + R_v
         if self.viscous:
             self.form_q = compat.compile_form(R_q)
@@ -368,28 +369,32 @@ class CableSystem:
         T = 0.0
         if eps > 0.0:
             T = law.elastic(eps)
-            if law.viscous:
+            xi = self.end_damping(k, which)
+            if xi:
                 qd = w @ self.udot.x.array.reshape(-1, 9)[nodes, 6:9]
-                T += law.damping * (qx * qd[0] + qy * qd[1] + qz * qd[2]) / stretch
+                T += xi * (qx * qd[0] + qy * qd[1] + qz * qd[2]) / stretch
             T = max(T, 0.0)
         n = -1.0 if which == 0 else 1.0
         k_t = max(law.tangent(max(eps, 0.0)), law.reference_stiffness)
         imp = math.sqrt(k_t * line.spec.gamma0)  # λ γ0
         vb = line.ends[which].velocity.value
         c = T / stretch * n
-        force = np.array(
+        return np.array(
             [
                 -(c * qx - imp * (vx - vb[0])),
                 -(c * qy - imp * (vy - vb[1])),
                 -(c * qz - imp * (vz - vb[2])),
             ]
         )
-        if self.shock is not None:  # the artificial stress ν γ0 q_t n is part of the flux
-            e = 0 if which == 0 else -1
-            nu = self.shock.nu.x.array[self.shock._dofs[k][e]]
-            qd = w @ self.udot.x.array.reshape(-1, 9)[nodes, 6:9]
-            force -= nu * line.spec.gamma0 * n * qd
-        return force
+
+    def end_damping(self, k: int, which: int) -> float:
+        """Damping [N s] of the tension in the end element of line k: ξ, plus ν γ0 of the
+        shock capturing."""
+        line = self.lines[k]
+        xi = line.spec.law.damping
+        if self.shock is not None:
+            xi += self.shock.end_viscosity(k, which) * line.spec.gamma0
+        return xi
 
     # ----------------------------------------------------------- diagnostics ---------
     def nodal(self, x: np.ndarray | None = None) -> np.ndarray:
@@ -412,13 +417,18 @@ class CableSystem:
         return np.linalg.norm(q, axis=-1) - 1.0
 
     def end_tension(self, k: int, which: int, x: np.ndarray | None = None) -> float:
-        """Tension magnitude T [N] at an end of line k (rate term from the last RHS)."""
+        """Tension magnitude T [N] at an end of line k (rate term from the last RHS).
+
+        With shock capturing it includes the artificial damping ν γ0 ε̇ of the end element:
+        the tension of the flux, which the end holder feels.
+        """
         val = self.end_values(k, which, x)
         q = val[6:9]
         eps = np.linalg.norm(q) - 1.0
         law = self.lines[k].spec.law
         epsdot = 0.0
-        if law.viscous:
+        xi = self.end_damping(k, which)
+        if xi:
             qd = (
                 self.lines[k].end_weights[which]
                 @ (self.udot.x.array.reshape(-1, 9)[self.line_nodes[k]][0 if which == 0 else -1])[
@@ -426,7 +436,9 @@ class CableSystem:
                 ]
             )
             epsdot = float(q @ qd / np.linalg.norm(q))
-        return float(law.tension_np(eps, epsdot))
+        if eps <= 0.0:
+            return 0.0
+        return float(max(law.elastic(eps) + xi * epsdot, 0.0))
 
     def tension_at(self, k: int, s: float, x: np.ndarray | None = None) -> float:
         """Elastic tension [N] at unstretched coordinate s of line k."""

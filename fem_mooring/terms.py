@@ -93,6 +93,10 @@ class Tension:
             in the order of ``law.coefficients`` then ξ.
         kappa: compression regularisation κ (a constant; 0 in dynamics, used by the static
             continuation): in compression T = κ C_1 ε instead of 0.
+
+    Attributes:
+        extra_damping: an optional UFL damping [N s] added to ξ (the shock-capturing
+            viscosity ν γ0 of :mod:`fem_mooring.viscosity`); None by default.
     """
 
     name = "tension"
@@ -102,10 +106,11 @@ class Tension:
         self.c = constants[: len(law.coefficients)]
         self.xi = constants[len(law.coefficients)] if law.viscous else None
         self.kappa = kappa
+        self.extra_damping = None
 
     @property
     def needs_strain_rate(self) -> bool:
-        return self.law.viscous
+        return self.law.viscous or self.extra_damping is not None
 
     def _poly(self, eps):
         acc = 0.0 * eps
@@ -119,6 +124,8 @@ class Tension:
         t = self._poly(eps)
         if self.xi is not None:
             t = t + self.xi * st.strain_rate
+        if self.extra_damping is not None:
+            t = t + self.extra_damping * st.strain_rate
         return clamp_ufl(eps, t, self.kappa * self.c[0])
 
     def flux(self, st: CableState):

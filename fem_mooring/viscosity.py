@@ -13,11 +13,12 @@ energy in the last mode.  The element viscosity is
     ν_e = c_ν λ_e h/P · ρ(s_e),   ρ = 0 below s_0 − κ, 1 above s_0 + κ,
                                   ½ (1 + sin(π (s_e − s_0)/(2κ))) in between,
 
-with λ_e the element's largest axial wave speed.  It enters the momentum flux as an
-element-wise Kelvin–Voigt stress, T q/|q| + ν γ0 ∂q/∂t (∂q/∂t = ∂v/∂s, the same local-DG
-strain rate as the visco-elastic law), which dissipates the energy ∫ ν γ0 |∂q/∂t|² ds and
-stays in the UFL form.  ν is a DG0 field updated once per time step (before the step);
-the explicit step obeys the parabolic limit ν Δt (2P + 1)²/h² ≤ CFL.
+with λ_e the element's largest axial wave speed.  It enters the tension as an element-wise
+Kelvin–Voigt damping, T(ε, ε̇) + ν γ0 ε̇ under the same slack rule (T = 0 for ε ≤ 0, never
+negative), with the local-DG strain rate of the visco-elastic law: it damps the axial
+(snap) waves of taut segments, leaves the motion of slack segments alone, only dissipates
+energy, and stays in the UFL form.  ν is a DG0 field updated once per time step (before
+the step); the explicit step obeys the parabolic limit ν Δt (2P + 1)²/h² ≤ CFL.
 """
 
 from __future__ import annotations
@@ -173,6 +174,11 @@ class ArtificialViscosity:
         lam = np.sqrt(k_t / g0)
         act = ramp(self.indicator(k, x), self.spec.threshold, self.spec.width)
         return self.spec.coefficient * lam * line.h / s.degree * act
+
+    def end_viscosity(self, k: int, which: int) -> float:
+        """ν [m²/s] of the end element of line k (which: 0 at s = 0, 1 at s = L)."""
+        dofs = self._dofs[k]
+        return float(self.nu.x.array[dofs[0] if which == 0 else dofs[-1]])
 
     def update(self, x: np.ndarray | None = None) -> None:
         """Set ν from the state ``x`` (the current field when None)."""

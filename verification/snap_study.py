@@ -26,8 +26,8 @@ ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
-LEVELS = (1, 2, 4, 6)
-"""Refinement factors k of (N_1, N_2) = k (5, 10); the largest, unlimited, is the reference."""
+LEVELS = (1, 2, 4)
+"""Refinement factors k of (N_1, N_2) = k (5, 10); the finest unlimited run is the reference."""
 T_END = 11.0  # [s]
 OUTPUT_DT = 0.01  # [s] tension sampling
 
@@ -126,8 +126,6 @@ def main(argv: list[str] | None = None) -> int:
     records = []
     for k in levels:
         for lim in (False, True):
-            if lim and k == max(levels):
-                continue  # the finest level is the unlimited reference
             r = run(args.amplitude, k, lim)
             print(
                 f"  {r['limiter']:9s} k={k}: B {r['peak_B'] / 1e3:.4g} kN, "
