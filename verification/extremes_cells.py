@@ -304,10 +304,20 @@ def _long_cells() -> list[Cell]:
     return [
         Cell(
             "long",
+            "EA = 1e4 N, static + 1 m/s kick, 1e4 s",
+            hanging(1e4, True),
+            1.0e4,
+            100.0,
+            initial=kicked(1.0),
+            reference=False,
+            output_dt=10.0,
+        ),
+        Cell(
+            "long",
             "EA = 1e4 N, dropped slack, 1e4 s",
             hanging(1e4, False),
             1.0e4,
-            100.0,
+            None,
             initial=straight_slack,
             reference=False,
             output_dt=10.0,
