@@ -101,9 +101,12 @@ class CableSystem:
         env: :class:`Environment`.
         fluid: :class:`fem_mooring.fluid.Fluid` (still water by default).
         quadrature_degree: degree of the rule for the non-mass terms (default 2P + 2:
-            P + 2 Gauss points, one more than the nodes, to limit aliasing).
+            P + 2 Gauss points, one more than the nodes, to limit aliasing; with shock
+            capturing 2P + 1: the nodes themselves, see below).
         viscosity: shock capturing by artificial viscosity (:mod:`fem_mooring.viscosity`);
-            None (the default) leaves it out of the form.
+            None (the default) leaves it out of the form.  It also makes the default rule
+            the nodal one (degree 2P + 1), on which the volume terms of the tension flux
+            and the nodal energy balance each other exactly (``docs/stability.md`` §3).
     """
 
     def __init__(
@@ -130,7 +133,7 @@ class CableSystem:
         self.t = compat.constant(dom, 0.0)
         e = self.env_data
         self.env = _Consts(dom, g=e.g, rho=e.rho, seabed_z=-e.depth, load_factor=1.0)
-        self.qdeg = quadrature_degree or 2 * P + 2
+        self.qdeg = quadrature_degree or (2 * P + 2 if viscosity is None else 2 * P + 1)
         self.lines = [LineModel(s, k, self) for k, s in enumerate(lines)]
         self.shock = None if viscosity is None else ArtificialViscosity(self, viscosity)
         if self.shock is not None:  # element-wise artificial Kelvin–Voigt damping ν γ0

@@ -18,7 +18,10 @@ Kelvin–Voigt damping, T(ε, ε̇) + ν γ0 ε̇ under the same slack rule (T =
 negative), with the local-DG strain rate of the visco-elastic law: it damps the axial
 (snap) waves of taut segments, leaves the motion of slack segments alone, only dissipates
 energy, and stays in the UFL form.  ν is a DG0 field updated once per time step (before
-the step); the explicit step obeys the parabolic limit ν Δt (2P + 1)²/h² ≤ CFL.
+the step); the explicit step obeys the parabolic limit ν Δt (2P + 1)²/h² ≤ CFL.  With
+shock capturing the volume terms use the nodal rule (degree 2P + 1) unless the scene sets
+``quadrature_degree``: on it the volume terms of the tension flux and the nodal energy
+balance each other exactly, so an under-resolved front cannot produce energy there.
 """
 
 from __future__ import annotations

@@ -16,7 +16,7 @@ from tests.helpers import CASES
 EA, GAMMA0, LENGTH, N = 1.0e6, 2.0, 10.0, 4
 
 
-def system(degree: int, viscosity: ViscositySpec | None) -> CableSystem:
+def system(degree: int, viscosity: ViscositySpec | None, qdeg: int | None = None) -> CableSystem:
     spec = LineSpec(
         "l",
         LENGTH,
@@ -29,7 +29,7 @@ def system(degree: int, viscosity: ViscositySpec | None) -> CableSystem:
         EndSpec("fixed", np.zeros(3)),
         EndSpec("fixed", np.array([LENGTH, 0.0, 0.0])),
     )
-    return CableSystem([spec], degree=degree, viscosity=viscosity)
+    return CableSystem([spec], degree=degree, viscosity=viscosity, quadrature_degree=qdeg)
 
 
 def set_state(s: CableSystem, q_of_s, v_of_s) -> np.ndarray:
@@ -66,7 +66,7 @@ def test_smooth_state_is_left_untouched():
     the system without shock capturing."""
     p = 3
     sv = system(p, ViscositySpec())
-    s0 = system(p, None)
+    s0 = system(p, None, 2 * p + 1)  # the nodal rule that shock capturing selects
     x = set_state(
         sv,
         lambda s: np.stack([1.01 + 1e-3 * (s / LENGTH) ** 2, 0 * s, 0 * s], -1),
@@ -99,13 +99,16 @@ def test_jump_activates_full_viscosity_in_its_element_only():
 
 
 def test_viscous_stress_dissipates_energy():
-    """Energy rate Σ w (γ0 v·v_t + T q/|q|·q_t) is lower with the artificial stress on."""
+    """Energy rate Σ w (γ0 v·v_t + T q/|q|·q_t) is lower with the artificial stress on.
+
+    q is a cubic in s (exact in DG(3), continuous: no jump penalty in the strain equation,
+    so the local-DG strain rate is the gradient of v and the damping power is −∫ ν γ0 ε̇²)."""
     p = 3
     spec = ViscositySpec(coefficient=1.0, threshold=-16.0, width=0.05)  # on everywhere
-    sv, s0 = system(p, spec), system(p, None)
+    sv, s0 = system(p, spec), system(p, None, 2 * p + 1)
     x = set_state(
         sv,
-        lambda s: np.stack([1.01 + 0.01 * np.sin(7 * s), 0.02 * np.cos(5 * s), 0 * s], -1),
+        lambda s: np.stack([1.01 + 0.01 * (s / LENGTH) ** 3, 0.02 * (s / LENGTH) ** 2, 0 * s], -1),
         lambda s: np.stack([0.3 * np.sin(3 * s), 0.2 * np.cos(4 * s), 0 * s], -1),
     )
 
@@ -122,6 +125,12 @@ def test_viscous_stress_dissipates_energy():
 
     assert np.max(sv.shock.viscosity(0, x)) > 0.0
     assert rate(sv) < rate(s0)
+
+
+def test_shock_capturing_selects_the_nodal_rule():
+    assert system(3, None).qdeg == 8
+    assert system(3, ViscositySpec()).qdeg == 7
+    assert system(3, ViscositySpec(), 10).qdeg == 10  # an explicit choice wins
 
 
 def test_scene_limiter_validation():
