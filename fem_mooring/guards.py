@@ -142,15 +142,20 @@ def energy_failure(guard: StepGuard, balance, t: float, dt: float, x) -> Numeric
     return NumericalFailure(head + why, time=t, line=balance.worst)
 
 
-def front_failure(system, level: float, t: float, s: float, k: int, e: int) -> NumericalFailure:
+def front_failure(system, fronts, t: float, s: float, k: int, e: int) -> NumericalFailure:
     """Diagnosis of an unresolved slack–taut front (snap load) in element e of line k."""
     name = system.lines[k].spec.name
+    if fronts.limited:
+        where = "where the shock capturing is fully on and has not smoothed it"
+        fix = "refine the line (more elements)"
+    else:
+        where = "where shock capturing would be fully on"
+        fix = 'refine the line (more elements), set discretisation.limiter = "viscosity"'
     return NumericalFailure(
         f"unresolved slack–taut front (snap load) at t = {t:.6g} s in line {name!r}, "
-        f"element {e}: smoothness indicator log10 S = {s:.2f} above {level:g}, where shock "
-        "capturing would be fully on; tensions after it depend on the step size.  Refine the "
-        'line (more elements), set discretisation.limiter = "viscosity", or '
-        "discretisation.resolution_guard = false to accept",
+        f"element {e}: smoothness indicator log10 S = {s:.2f} above {fronts.level:g}, "
+        f"{where}; the tensions after it depend on the step size.  To go on: {fix}, or "
+        "set discretisation.resolution_guard = false to accept",
         time=t,
         line=name,
         element=e,

@@ -138,8 +138,8 @@ class Scene:
         raw: the scene as a plain dictionary (after ``--set`` overrides), for metadata.
         viscosity: the shock-capturing parameters when ``[discretisation] limiter =
             "viscosity"``, else None (off, the default).
-        resolution_guard: stop a run without shock capturing at an unresolved slack–taut
-            front (``[discretisation] resolution_guard``, default true).
+        resolution_guard: stop a run at an unresolved slack–taut front
+            (``[discretisation] resolution_guard``, default true).
     """
 
     name: str

@@ -55,8 +55,8 @@ class Integrator:
             refused otherwise (:class:`fem_mooring.guards.StepGuard`).
         energy_guard: stop an explicit run when the energy balance of its lines grows
             (:mod:`fem_mooring.guards`; the implicit types offered are A-stable).
-        resolution_guard: stop at a slack–taut front the mesh does not resolve, unless the
-            system has shock capturing (:class:`fem_mooring.viscosity.FrontGuard`).
+        resolution_guard: stop at a slack–taut front the mesh does not resolve, with or
+            without shock capturing (:class:`fem_mooring.viscosity.FrontGuard`).
     """
 
     def __init__(
@@ -131,8 +131,7 @@ class Integrator:
         self.energy_guard = bool(energy_guard)
         self.balance: _energy.EnergyBalance | None = None
         cable = getattr(system, "cable", system)
-        no_limiter = getattr(cable, "shock", True) is None
-        self.fronts = FrontGuard(cable) if resolution_guard and no_limiter else None
+        self.fronts = FrontGuard.of(cable) if resolution_guard else None
         self._dt_step = self.dt_nominal
         self.ts = ts
         self.rhs_calls = 0
@@ -209,7 +208,7 @@ class Integrator:
         if check and self.fronts is not None:
             hit = self.fronts.check(x[: self.system.cable_size])
             if hit is not None:
-                return guards.front_failure(self.system, self.fronts.level, t, *hit)
+                return guards.front_failure(self.system, self.fronts, t, *hit)
         return None
 
     # -- driver -----------------------------------------------------------------------

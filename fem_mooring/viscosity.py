@@ -105,7 +105,7 @@ def line_indicators(system, x: np.ndarray | None = None) -> list[np.ndarray]:
 
 
 class FrontGuard:
-    """Finds slack–taut fronts the mesh does not resolve (for runs without the limiter).
+    """Finds slack–taut fronts the mesh does not resolve.
 
     A front element has nodes both slack (ε ≤ 0) and taut (ε > 0); it is unresolved when
     its indicator s_e exceeds ``level``.  Smooth taut or smooth slack lines, however
@@ -113,11 +113,20 @@ class FrontGuard:
 
     Args:
         system: the cable system.  level: the indicator level [-].
+        limited: whether the system has shock capturing (for the diagnosis).
     """
 
-    def __init__(self, system, level: float = UNRESOLVED_LEVEL):
-        self.system, self.level = system, level
+    def __init__(self, system, level: float = UNRESOLVED_LEVEL, limited: bool = False):
+        self.system, self.level, self.limited = system, level, limited
         self._vinv = [np.linalg.inv(legendre_vandermonde(ln.ref_nodes)) for ln in system.lines]
+
+    @classmethod
+    def of(cls, system) -> FrontGuard:
+        """The guard of a system: at the full activation of its shock capturing, if any."""
+        shock = getattr(system, "shock", None)
+        if shock is None:
+            return cls(system)
+        return cls(system, shock.spec.threshold + shock.spec.width, limited=True)
 
     def check(self, x: np.ndarray) -> tuple[float, int, int] | None:
         """(s_e, line, element) of the worst unresolved front at state ``x``, or None."""

@@ -236,7 +236,7 @@ def _stiffness_cells() -> list[Cell]:
             "lines.line2.end.ramp_periods=0.5",
         ]
         fast = {3: 1.0, 10: 0.1}.get(e)
-        out.append(Cell("stiffness", f"EA = 1e{e} N", line2(sets), 4.0, fast))
+        out.append(Cell("stiffness", f"EA = 1e{e} N", line2(sets), 3.0, fast))
     return out
 
 
