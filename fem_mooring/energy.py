@@ -81,7 +81,8 @@ def line_energy(system, x: np.ndarray, k: int) -> dict[str, float]:
         t = q / np.maximum(stretch, 1e-300)[:, None]
         vn = v - np.einsum("ij,ij->i", t, v)[:, None] * t
         kin = kin + 0.5 * ma * np.einsum("ij,ij->i", vn, vn)
-    W = sum(ci * eps ** (i + 2) / (i + 2) for i, ci in enumerate(spec.law.coefficients))
+    with np.errstate(over="ignore", invalid="ignore"):  # a diverging state: the guard reports it
+        W = sum(ci * eps ** (i + 2) / (i + 2) for i, ci in enumerate(spec.law.coefficients))
     out = {"kinetic": float(w @ kin), "strain": float(w @ W), "gravity": 0.0, "seabed": 0.0}
     if "gravity" in spec.terms:
         wg = spec.gamma0 * env.g * (1.0 - env.rho / spec.density)

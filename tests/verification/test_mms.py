@@ -58,5 +58,9 @@ def test_source_is_needed():
     line.spec.source = lambda system, ln: source
     line.terms = []  # the discrete form loses drag
     sysm._build_forms()
-    x = Integrator(sysm, ts_type="rk", cfl=0.2, options={"ts_rk_type": "5dp"}).run(x0, 0.0, [0.25])
+    # the broken form goes slack within 0.2 s; the front guard would stop it (fem_mooring.guards)
+    broken = Integrator(
+        sysm, ts_type="rk", cfl=0.2, options={"ts_rk_type": "5dp"}, resolution_guard=False
+    )
+    x = broken.run(x0, 0.0, [0.25])
     assert mms.errors(sysm, m, x, 0.25)[1] > 100 * good
