@@ -138,7 +138,7 @@ class CoupledSystem:
             w = line.end_weights[a.which]
             val = w @ cable.nodal(x[:nc])[nodes]
             qd = None
-            if line.spec.law.viscous:
+            if cable.end_damping(a.line, a.which):
                 qd = w @ cable.udot.x.array.reshape(-1, 9)[nodes, 6:9]
             f_ref = cable.trace_force(a.line, a.which, val, qd)
             dF = np.zeros((3, 9))  # ∂F/∂trace; r does not enter the force
@@ -218,6 +218,12 @@ class CoupledSystem:
     # ------------------------------------------------------------ delegation ----------
     def stable_dt(self, cfl: float, x=None) -> float:
         return self.cable.stable_dt(cfl, None if x is None else x[: self.nc])
+
+    def prepare_step(self, x) -> None:
+        self.cable.prepare_step(x[: self.nc])
+
+    def source_eigenvalues(self, x=None):
+        return self.cable.source_eigenvalues(None if x is None else x[: self.nc])
 
     def strain(self, k: int, x=None):
         return self.cable.strain(k, None if x is None else x[: self.nc])

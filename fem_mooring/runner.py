@@ -33,6 +33,7 @@ def build_system(scene: Scene) -> CableSystem:
         env=Environment(g=e.g, rho=e.rho, depth=e.depth),
         fluid=scene.fluid(),
         quadrature_degree=scene.quadrature_degree,
+        viscosity=scene.viscosity,
     )
 
 
@@ -140,7 +141,15 @@ def prepare(scene: Scene) -> Prepared:
             system, build_bodies(scene), [Attachment(*a) for a in scene.attachments]
         )
     ts = scene.time
-    integ = Integrator(dynamic, ts_type=ts.ts_type, cfl=ts.cfl, dt=ts.dt, options=ts.petsc)
+    integ = Integrator(
+        dynamic,
+        ts_type=ts.ts_type,
+        cfl=ts.cfl,
+        dt=ts.dt,
+        options=ts.petsc,
+        force_cfl=ts.force_cfl,
+        resolution_guard=scene.resolution_guard,
+    )
     return Prepared(scene, system, dynamic, integ)
 
 

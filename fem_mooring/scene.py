@@ -24,6 +24,7 @@ from .fluid import Fluid
 from .laws import LAW_NAMES, Law, make_law
 from .line import EndSpec, LineSpec
 from .terms import TERM_PARAMS, TERMS
+from .viscosity import LIMITERS, VISCOSITY_PARAMS, ViscositySpec
 
 REQUIRED = object()
 MAX_DEGREE = 10
@@ -75,6 +76,8 @@ class TimeSpec:
         t_end: end time [s].  output_dt: output interval [s].  cfl: CFL number [-].
         ts_type: PETSc TS type.  dt: fixed step [s] (None: CFL control).
         petsc: extra PETSc options (keys without the leading dash).
+        force_cfl: run an explicit scheme above its linear stability bound (refused
+            otherwise, see ``docs/stability.md``).
     """
 
     t_end: float
@@ -83,6 +86,7 @@ class TimeSpec:
     ts_type: str = "ssp"
     dt: float | None = None
     petsc: dict = field(default_factory=dict)
+    force_cfl: bool = False
 
 
 @dataclass(frozen=True)
@@ -151,6 +155,10 @@ class Scene:
         name: label.  environment, lines, degree, quadrature_degree, time, statics.
         bodies, attachments, analysis, output: see the spec classes.
         raw: the scene as a plain dictionary (after ``--set`` overrides), for metadata.
+        viscosity: the shock-capturing parameters when ``[discretisation] limiter =
+            "viscosity"``, else None (off, the default).
+        resolution_guard: stop a run at an unresolved slack–taut front
+            (``[discretisation] resolution_guard``, default true).
     """
 
     name: str
@@ -165,6 +173,8 @@ class Scene:
     attachments: list[tuple[int, int, int, int]] = field(default_factory=list)
     analysis: AnalysisSpec = field(default_factory=AnalysisSpec)
     output: OutputSpec = field(default_factory=OutputSpec)
+    viscosity: ViscositySpec | None = None
+    resolution_guard: bool = True
 
     def fluid(self) -> Fluid:
         """The fluid seen by the lines."""
@@ -414,7 +424,9 @@ def _line(d: Any, k: int, materials: dict, env: EnvironmentSpec, bodies=None) ->
 
 def _time(d: Any, period: float | None = None) -> TimeSpec:
     d = _table(d, "time")
-    _keys(d, "time", {"t_end", "periods", "output_dt", "cfl", "ts_type", "dt", "petsc"})
+    _keys(
+        d, "time", {"t_end", "periods", "output_dt", "cfl", "ts_type", "dt", "petsc", "force_cfl"}
+    )
     if "periods" in d:
         if "t_end" in d:
             raise SceneError("time.periods", "give either t_end or periods, not both")
@@ -428,6 +440,9 @@ def _time(d: Any, period: float | None = None) -> TimeSpec:
         if not isinstance(v, str | int | float) or isinstance(v, bool):
             raise SceneError(f"time.petsc.{k}", f"expected a string or number, got {v!r}")
     dt = _num(d, "dt", "time", 0.0, t_end, None, lo_open=True)
+    force = d.get("force_cfl", False)
+    if not isinstance(force, bool):
+        raise SceneError("time.force_cfl", f"expected true or false, got {force!r}")
     return TimeSpec(
         t_end=t_end,
         output_dt=_num(d, "output_dt", "time", 0.0, t_end, min(0.05, t_end), lo_open=True),
@@ -435,6 +450,7 @@ def _time(d: Any, period: float | None = None) -> TimeSpec:
         ts_type=_str(d, "ts_type", "time", default="ssp"),
         dt=dt,
         petsc={k: str(v) for k, v in petsc.items()},
+        force_cfl=force,
     )
 
 
@@ -478,9 +494,19 @@ def parse(data: dict) -> Scene:
     if len(set(names)) != len(names):
         raise SceneError("lines", f"line names must be unique, got {names}")
     disc = _table(data.get("discretisation", {}), "discretisation")
-    _keys(disc, "discretisation", {"degree", "quadrature_degree"})
+    _keys(
+        disc,
+        "discretisation",
+        {"degree", "quadrature_degree", "limiter", "viscosity", "resolution_guard"},
+    )
     degree = _num(disc, "degree", "discretisation", 1, MAX_DEGREE, 4, integer=True)
     qd = _num(disc, "quadrature_degree", "discretisation", 1, 40, None, integer=True)
+    viscosity = _viscosity(disc)
+    guard = disc.get("resolution_guard", True)
+    if not isinstance(guard, bool):
+        raise SceneError(
+            "discretisation.resolution_guard", f"expected true or false, got {guard!r}"
+        )
     if "time" not in data:
         raise SceneError("time", "missing (required)")
     st = data.get("statics", {"enabled": True})
@@ -513,6 +539,26 @@ def parse(data: dict) -> Scene:
         attachments=attachments,
         analysis=_analysis(data.get("analysis", {}), lines, _excitation_period(data)),
         output=_output(data.get("output", {})),
+        viscosity=viscosity,
+        resolution_guard=guard,
+    )
+
+
+def _viscosity(disc: dict) -> ViscositySpec | None:
+    """Shock-capturing parameters of ``[discretisation]`` (None when the limiter is off)."""
+    limiter = _str(disc, "limiter", "discretisation", LIMITERS, default="none")
+    table = _table(disc.get("viscosity", {}), "discretisation.viscosity")
+    _keys(table, "discretisation.viscosity", VISCOSITY_PARAMS)
+    if table and limiter != "viscosity":
+        raise SceneError("discretisation.viscosity", 'used only with limiter = "viscosity"')
+    if limiter == "none":
+        return None
+    p = "discretisation.viscosity"
+    return ViscositySpec(
+        **{
+            k: _num(table, k, p, lo, hi, default)
+            for k, (default, lo, hi) in VISCOSITY_PARAMS.items()
+        }
     )
 
 

@@ -21,6 +21,7 @@ from .fluid import Fluid
 from .line import EndSpec, LineSpec
 from .mesh import END, START, build_mesh
 from .terms import AddedMass, CableState, Source, Tension, make_term
+from .viscosity import ArtificialViscosity, ViscositySpec
 
 
 @dataclass
@@ -100,7 +101,12 @@ class CableSystem:
         env: :class:`Environment`.
         fluid: :class:`fem_mooring.fluid.Fluid` (still water by default).
         quadrature_degree: degree of the rule for the non-mass terms (default 2P + 2:
-            P + 2 Gauss points, one more than the nodes, to limit aliasing).
+            P + 2 Gauss points, one more than the nodes, to limit aliasing; with shock
+            capturing 2P + 1: the nodes themselves, see below).
+        viscosity: shock capturing by artificial viscosity (:mod:`fem_mooring.viscosity`);
+            None (the default) leaves it out of the form.  It also makes the default rule
+            the nodal one (degree 2P + 1), on which the volume terms of the tension flux
+            and the nodal energy balance each other exactly (``docs/stability.md`` §3).
     """
 
     def __init__(
@@ -111,6 +117,7 @@ class CableSystem:
         env: Environment | None = None,
         fluid: Fluid | None = None,
         quadrature_degree: int | None = None,
+        viscosity: ViscositySpec | None = None,
     ):
         self.specs = lines
         self.degree = P = int(degree)
@@ -126,10 +133,16 @@ class CableSystem:
         self.t = compat.constant(dom, 0.0)
         e = self.env_data
         self.env = _Consts(dom, g=e.g, rho=e.rho, seabed_z=-e.depth, load_factor=1.0)
-        self.qdeg = quadrature_degree or 2 * P + 2
+        self.qdeg = quadrature_degree or (2 * P + 2 if viscosity is None else 2 * P + 1)
         self.lines = [LineModel(s, k, self) for k, s in enumerate(lines)]
+        self.shock = None if viscosity is None else ArtificialViscosity(self, viscosity)
+        if self.shock is not None:  # element-wise artificial Kelvin–Voigt damping ν γ0
+            for line in self.lines:
+                line.tension.extra_damping = self.shock.nu * line.props.gamma0
         self._build_forms()
         self._build_layout()
+        if self.shock is not None:
+            self.shock.setup()
 
     # ---------------------------------------------------------------- forms ----------
     def state(self, line: LineModel, u, udot) -> CableState:
@@ -276,6 +289,11 @@ class CableSystem:
         self._inv_w = 1.0 / self.node_weight
 
     # ----------------------------------------------------------------- RHS -----------
+    def prepare_step(self, x: np.ndarray) -> None:
+        """Before a time step from state ``x``: update the artificial viscosity (if any)."""
+        if self.shock is not None:
+            self.shock.update(x)
+
     def update_time(self, t: float) -> None:
         """Set t in the form and in every end's boundary data."""
         self.t.value = t
@@ -347,7 +365,7 @@ class CableSystem:
         w = line.end_weights[which]
         val = w @ self.nodal(x)[nodes]
         qd = None
-        if line.spec.law.viscous:
+        if self.end_damping(k, which):
             qd = w @ self.udot.x.array.reshape(-1, 9)[nodes, 6:9]
         return self.trace_force(k, which, val, qd)
 
@@ -361,8 +379,9 @@ class CableSystem:
         T = 0.0
         if eps > 0.0:
             T = law.elastic(eps)
-            if qd is not None:
-                T += law.damping * (qx * qd[0] + qy * qd[1] + qz * qd[2]) / stretch
+            xi = self.end_damping(k, which)
+            if xi and qd is not None:
+                T += xi * (qx * qd[0] + qy * qd[1] + qz * qd[2]) / stretch
             T = max(T, 0.0)
         n = -1.0 if which == 0 else 1.0
         k_t = max(law.tangent(max(eps, 0.0)), law.reference_stiffness)
@@ -376,6 +395,15 @@ class CableSystem:
                 -(c * qz - imp * (vz - vb[2])),
             ]
         )
+
+    def end_damping(self, k: int, which: int) -> float:
+        """Damping [N s] of the tension in the end element of line k: ξ, plus ν γ0 of the
+        shock capturing."""
+        line = self.lines[k]
+        xi = line.spec.law.damping
+        if self.shock is not None:
+            xi += self.shock.end_viscosity(k, which) * line.spec.gamma0
+        return xi
 
     # ----------------------------------------------------------- diagnostics ---------
     def nodal(self, x: np.ndarray | None = None) -> np.ndarray:
@@ -398,13 +426,18 @@ class CableSystem:
         return np.linalg.norm(q, axis=-1) - 1.0
 
     def end_tension(self, k: int, which: int, x: np.ndarray | None = None) -> float:
-        """Tension magnitude T [N] at an end of line k (rate term from the last RHS)."""
+        """Tension magnitude T [N] at an end of line k (rate term from the last RHS).
+
+        With shock capturing it includes the artificial damping ν γ0 ε̇ of the end element:
+        the tension of the flux, which the end holder feels.
+        """
         val = self.end_values(k, which, x)
         q = val[6:9]
         eps = np.linalg.norm(q) - 1.0
         law = self.lines[k].spec.law
         epsdot = 0.0
-        if law.viscous:
+        xi = self.end_damping(k, which)
+        if xi:
             qd = (
                 self.lines[k].end_weights[which]
                 @ (self.udot.x.array.reshape(-1, 9)[self.line_nodes[k]][0 if which == 0 else -1])[
@@ -412,7 +445,9 @@ class CableSystem:
                 ]
             )
             epsdot = float(q @ qd / np.linalg.norm(q))
-        return float(law.tension_np(eps, epsdot))
+        if eps <= 0.0:
+            return 0.0
+        return float(max(law.elastic(eps) + xi * epsdot, 0.0))
 
     def tension_at(self, k: int, s: float, x: np.ndarray | None = None) -> float:
         """Elastic tension [N] at unstretched coordinate s of line k."""
@@ -426,7 +461,8 @@ class CableSystem:
         """Largest step with CFL number ``cfl`` over all lines.
 
         Hyperbolic limit λ Δt (2P + 1)/h ≤ CFL on the current tangent wave speed λ, and, for
-        a visco-elastic law, the parabolic limit (ξ/γ0) Δt (2P + 1)²/h² ≤ CFL.
+        a visco-elastic law, the parabolic limit (ξ/γ0) Δt (2P + 1)²/h² ≤ CFL; with shock
+        capturing, the same parabolic limit on the line's largest artificial viscosity ν.
         """
         dt = np.inf
         p2 = 2 * self.degree + 1
@@ -437,7 +473,40 @@ class CableSystem:
             dt = min(dt, cfl * line.h / (lam * p2))
             if law.viscous:
                 dt = min(dt, cfl * line.h**2 * line.spec.gamma0 / (law.damping * p2**2))
+            if self.shock is not None and self.shock.line_max[k] > 0.0:
+                dt = min(dt, cfl * line.h**2 / (self.shock.line_max[k] * p2**2))
         return float(dt)
+
+    def source_eigenvalues(self, x: np.ndarray | None = None) -> np.ndarray:
+        """Stiffest eigenvalues [1/s] of the distributed forces, linearised at ``x``.
+
+        Per line with the seabed term, the damped spring of a node in contact,
+        λ = −σ/2 ± (σ²/4 − ω²)^½ with σ = c_b d/γ0 and ω² = k_b d/γ0; with friction, the
+        rate −μ k_b d p/(v_μ γ0) at the current largest penetration p; with drag, the rate
+        −ρ d max(C_Dn, π C_Dt)(|v| + |u_f|)/γ0.  The mass is γ0 alone (added mass only
+        slows these modes).  An explicit step needs Δt λ inside the scheme's stability
+        region (:func:`fem_mooring.stability.stable_step`).
+        """
+        eig: list[complex] = []
+        flow = float(np.linalg.norm(self.fluid.current) + np.linalg.norm(self.fluid.oscillation))
+        for k, line in enumerate(self.lines):
+            spec, g0, d = line.spec, line.spec.gamma0, line.spec.diameter
+            vals = self.line_values(k, x)
+            bed = spec.terms.get("seabed")
+            if bed is not None:
+                sig, om2 = bed["damping"] * d / g0, bed["stiffness"] * d / g0
+                root = np.sqrt(complex(sig * sig / 4.0 - om2))
+                eig += [-sig / 2.0 + root, -sig / 2.0 - root]
+                pen = max(float(np.max(-self.env_data.depth - vals[..., 2])), 0.0)
+                mu = bed["friction"] * bed["stiffness"] * d * pen / (bed["velocity_scale"] * g0)
+                eig.append(-mu)
+            drag = spec.terms.get("drag")
+            if drag is not None:
+                speed = float(np.max(np.linalg.norm(vals[..., 3:6], axis=-1))) + flow
+                cmax = max(drag["cdn"], math.pi * drag["cdt"])
+                eig.append(-self.env_data.rho * d * cmax * speed / g0)
+        eig = np.asarray(eig, dtype=complex)
+        return eig[np.abs(eig) > 0.0]
 
     def locate_node(self, node: int) -> tuple[int, int]:
         """(line, element) of a node index."""

@@ -19,7 +19,10 @@ from collections.abc import Callable
 import numpy as np
 from petsc4py import PETSc
 
+from . import energy as _energy
+from . import guards
 from .errors import NumericalFailure, SceneError
+from .viscosity import FrontGuard
 
 EXPLICIT_TYPES = {"ssp", "rk", "euler"}
 UNSUPPORTED_TYPES = {
@@ -53,6 +56,12 @@ class Integrator:
             builds a fresh Jacobian at every Newton iteration (PETSc's default); a lag of
             20 was 10× faster on a coarse leg run but lost Newton convergence in the
             slack–snap of the seed leg at Δt = 5–10 ms (docs/performance.md).
+        force_cfl: run an explicit scheme even above its linear stability bound, which is
+            refused otherwise (:class:`fem_mooring.guards.StepGuard`).
+        energy_guard: stop an explicit run when the energy balance of its lines grows
+            (:mod:`fem_mooring.guards`; the implicit types offered are A-stable).
+        resolution_guard: stop at a slack–taut front the mesh does not resolve, with or
+            without shock capturing (:class:`fem_mooring.viscosity.FrontGuard`).
     """
 
     def __init__(
@@ -65,6 +74,9 @@ class Integrator:
         options: dict | None = None,
         prefix: str = "",
         jacobian_lag: int = 1,
+        force_cfl: bool = False,
+        energy_guard: bool = True,
+        resolution_guard: bool = True,
     ):
         self.system = system
         self.cfl = float(cfl)
@@ -90,6 +102,15 @@ class Integrator:
         finally:
             for k in ins:  # scene defaults must not leak into the next integrator
                 opts.delValue(k)
+        self.guard = guards.StepGuard(system, self.scheme, self.explicit, self.cfl, force_cfl)
+        if not (self.adaptive or self.fixed_dt):
+            self.guard.refuse_cfl()
+        self.cfl_bound = self.guard.bound
+        self.energy_guard = bool(energy_guard)
+        self.balance: _energy.EnergyBalance | None = None
+        cable = getattr(system, "cable", system)
+        self.fronts = FrontGuard.of(cable) if resolution_guard else None
+        self._dt_step = self.dt_nominal
         self.ts = ts
         self.rhs_calls = 0
         self.rhs_time = 0.0
@@ -122,6 +143,7 @@ class Integrator:
         self.dt_nominal = ts.getTimeStep()
         self.fixed_dt = dt is not None or user_dt
         self.explicit = self.ts_type in EXPLICIT_TYPES
+        self.scheme = guards.scheme_of(self.ts_type, opts)
         if self.explicit:
             ts.setRHSFunction(self._rhs, self.f)
         else:
@@ -181,30 +203,53 @@ class Integrator:
 
     def _prestep(self, ts):
         t = ts.getTime()
+        x = ts.getSolution().getArray(readonly=True)
+        if hasattr(self.system, "prepare_step"):
+            self.system.prepare_step(x)  # e.g. the shock-capturing viscosity
         if self.adaptive:
             dt = ts.getTimeStep()
         elif self.fixed_dt:
             dt = self.dt_nominal
+            self.guard.check_fixed(t, dt, x)
         else:
-            dt = self.system.stable_dt(self.cfl, ts.getSolution().getArray(readonly=True))
+            dt = self.guard.cfl_step(x)
         target = self._targets[0] if self._targets else np.inf
         if t + dt > target - 1e-12 * max(1.0, abs(target)):
             dt = max(target - t, 1e-300)
         ts.setTimeStep(dt)
+        self._dt_step = dt
 
     def _poststep(self, ts):
         self.step_count += 1
         x = ts.getSolution().getArray(readonly=True)
         if not np.all(np.isfinite(x)):
-            self.failure = self.diagnose(ts.getTime(), ts.getTimeStep(), x)
+            self.failure = self.diagnose(ts.getTime(), self._dt_step, x)
             ts.setConvergedReason(PETSc.TS.ConvergedReason.DIVERGED_STEP_REJECTED)
             return
         t = ts.getTime()
+        self.failure = self._guards(t, x)
+        if self.failure is not None:
+            ts.setConvergedReason(PETSc.TS.ConvergedReason.DIVERGED_STEP_REJECTED)
+            return
+        self._last_good[:] = x
         while self._targets and t >= self._targets[0] - 1e-9 * max(1.0, self._targets[0]):
             self._targets.pop(0)
-            self._last_good[:] = x
             if self._callback:
                 self._callback(t, x)
+
+    def _guards(self, t: float, x) -> NumericalFailure | None:
+        """The energy and front guards after a step (:mod:`fem_mooring.guards`)."""
+        check = self.step_count % guards.CHECK_EVERY == 0 or bool(
+            self._targets and t >= self._targets[0] - 1e-9 * max(1.0, self._targets[0])
+        )
+        b = self.balance
+        if b is not None and b.step(t, x, check) > guards.ENERGY_GROWTH_TOL:
+            return guards.energy_failure(self.guard, b, t, self._dt_step, self._last_good)
+        if check and self.fronts is not None:
+            hit = self.fronts.check(x[: self.system.cable_size])
+            if hit is not None:
+                return guards.front_failure(self.system, self.fronts, t, *hit)
+        return None
 
     # -- driver -----------------------------------------------------------------------
     def diagnose(self, t: float, dt: float, x: np.ndarray) -> NumericalFailure:
@@ -216,21 +261,12 @@ class Integrator:
         name = s.lines[line].spec.name if line >= 0 else "?"
         if line < 0 and not np.all(np.isfinite(x[nc:])):
             name = "body " + str(int(np.flatnonzero(~np.isfinite(x[nc:]))[0]) // 13)
-        cfl = None
-        try:
-            cfl = self.cfl * dt / s.stable_dt(self.cfl, self._last_good)
-        except Exception:  # noqa: BLE001 - diagnosis must not fail
-            pass
+        cause = self.guard.causes(dt, self._last_good)
         slack = None
         try:
             slack = float(np.min(s.strain(line, self._last_good))) if line >= 0 else None
         except Exception:  # noqa: BLE001
             pass
-        cause = []
-        if cfl is not None and cfl > 1.0:
-            cause.append(f"CFL number {cfl:.2f} above the explicit limit")
-        elif cfl is not None:
-            cause.append(f"CFL number {cfl:.2f}")
         if slack is not None and slack <= 0:
             cause.append(f"line slack (min strain {slack:.2e}) before failure")
         where = name if name.startswith("body") else f"line {name!r}, element {elem}"
@@ -255,8 +291,9 @@ class Integrator:
         """Integrate from ``t0`` through every time in ``output_times`` in one TS solve.
 
         Steps are shortened to land on the output times; ``callback(t, x)`` is called at
-        ``t0`` and at every output time.  A non-finite state or a diverged TS raises
-        :class:`NumericalFailure` after the outputs already delivered.
+        ``t0`` and at every output time.  A non-finite state, a diverged TS or a guard
+        (:mod:`fem_mooring.guards`) raises :class:`NumericalFailure` after the outputs
+        already delivered.
 
         Args:
             x0: state at ``t0``.  t0: start time [s].  output_times: times [s] to land on.
@@ -270,6 +307,9 @@ class Integrator:
         ts, x = self.ts, self.x
         x.getArray()[:] = x0
         self._last_good = np.array(x0, copy=True)
+        self.balance = None
+        if self.energy_guard and self.explicit and _energy.applicable(self.system) is None:
+            self.balance = _energy.EnergyBalance(self.system, t0, x0)
         self._targets = [float(t) for t in output_times if t > t0 + 1e-12]
         self._callback = callback
         self.failure = None
@@ -287,8 +327,8 @@ class Integrator:
             ts.solve(x)
         except PETSc.Error as exc:
             raise NumericalFailure(
-                f"TS failed at t = {ts.getTime():.6g} s ({_first_line(exc)}); try a smaller "
-                "step or another integrator",
+                f"TS failed at t = {ts.getTime():.6g} s ({_first_line(exc)}"
+                f"{self._newton_note()}); try a smaller step or another integrator",
                 time=ts.getTime(),
             ) from None
         if self.failure is not None:
@@ -296,11 +336,15 @@ class Integrator:
         reason = ts.getConvergedReason()
         if reason < 0:
             raise NumericalFailure(
-                f"TS diverged at t = {ts.getTime():.6g} s (reason {reason}); "
-                "a nonlinear solve failed or the step was rejected",
+                f"TS diverged at t = {ts.getTime():.6g} s "
+                f"({guards.reason_name(reason, PETSc.TS.ConvergedReason)}"
+                f"{self._newton_note()}); a nonlinear solve failed or the step was rejected",
                 time=ts.getTime(),
             )
         return x.getArray(readonly=True).copy()
+
+    def _newton_note(self) -> str:
+        return "" if self.explicit else guards.newton_note(self.ts, self._dt_step)
 
     @property
     def steps(self) -> int:
@@ -350,6 +394,7 @@ class _OneUnknown:
     """The smallest system an :class:`Integrator` accepts (for :func:`check_options`)."""
 
     size = cable_size = 1
+    degree = 1
 
     def new_vector(self) -> PETSc.Vec:
         return PETSc.Vec().createSeq(1, comm=PETSc.COMM_SELF)
@@ -369,4 +414,13 @@ def check_options(ts_type: str = "ssp", dt: float | None = None, options=None) -
     Raises:
         SceneError: naming the option PETSc rejects.
     """
-    return Integrator(_OneUnknown(), ts_type=ts_type, dt=dt, options=options).ts_type
+    integ = Integrator(
+        _OneUnknown(),
+        ts_type=ts_type,
+        dt=dt,
+        options=options,
+        force_cfl=True,
+        energy_guard=False,
+        resolution_guard=False,
+    )
+    return integ.ts_type
