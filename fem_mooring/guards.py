@@ -22,6 +22,7 @@ import numpy as np
 
 from .errors import NumericalFailure, SceneError
 from .stability import METHOD_OPTIONS, Scheme, cfl_bound, stable_step
+from .viscosity import FRONT_MODES
 
 ENERGY_GROWTH_TOL = 0.01
 """Largest growth of E − W_in over its scale before a run is stopped [-]."""
@@ -154,11 +155,33 @@ def front_failure(system, fronts, t: float, s: float, k: int, e: int) -> Numeric
     return NumericalFailure(
         f"unresolved slack–taut front (snap load) at t = {t:.6g} s in line {name!r}, "
         f"element {e}: smoothness indicator log10 S = {s:.2f} above {fronts.level:g}, "
-        f"{where}; the tensions after it depend on the step size.  To go on: {fix}, or "
-        "set discretisation.resolution_guard = false to accept",
+        f"{where}; the tensions after it may depend on the mesh and the step.  To go on: "
+        f'{fix}, or set discretisation.resolution_guard = "warn" to accept',
         time=t,
         line=name,
         element=e,
+    )
+
+
+def front_mode(value) -> str:
+    """The front guard's mode from a scene value (``True``/``False`` = stop/off)."""
+    if value is True:
+        return "stop"
+    if value is False:
+        return "off"
+    if value not in FRONT_MODES:
+        raise ValueError(f"resolution_guard must be one of {FRONT_MODES}, got {value!r}")
+    return value
+
+
+def front_warning(message: str) -> str:
+    """The front diagnosis as a warning of a run that went on (``"warn"`` mode)."""
+    head = message.split(";", 1)[0]
+    return (
+        f"warning: {head}; the tensions after it may depend on the mesh and the step "
+        "(docs/stability.md §3): check them under refinement, or set "
+        'discretisation.limiter = "viscosity"; discretisation.resolution_guard = "stop" '
+        "stops such runs"
     )
 
 

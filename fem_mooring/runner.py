@@ -344,6 +344,9 @@ def run_scene(
         "complete" if failure is None else "failed", None if failure is None else str(failure)
     )
     summary["stepping_time_s"] = stepping
+    summary["resolution_warning"] = integ.resolution_warning
+    if integ.resolution_warning:
+        log(integ.resolution_warning["message"])
     summary["lines"] = summarize(rec, window)
     if scene.bodies or scene.analysis.points:
         from .report import leg_summary

@@ -24,7 +24,7 @@ from .fluid import Fluid
 from .laws import LAW_NAMES, Law, make_law
 from .line import EndSpec, LineSpec
 from .terms import TERM_PARAMS, TERMS
-from .viscosity import LIMITERS, VISCOSITY_PARAMS, ViscositySpec
+from .viscosity import FRONT_MODES, LIMITERS, VISCOSITY_PARAMS, ViscositySpec
 
 REQUIRED = object()
 MAX_DEGREE = 10
@@ -157,8 +157,9 @@ class Scene:
         raw: the scene as a plain dictionary (after ``--set`` overrides), for metadata.
         viscosity: the shock-capturing parameters when ``[discretisation] limiter =
             "viscosity"``, else None (off, the default).
-        resolution_guard: stop a run at an unresolved slack–taut front
-            (``[discretisation] resolution_guard``, default true).
+        resolution_guard: at an unresolved slack–taut front, ``"warn"`` (record it in
+            the summary and go on, the default), ``"stop"`` or ``"off"``
+            (``[discretisation] resolution_guard``).
     """
 
     name: str
@@ -174,7 +175,7 @@ class Scene:
     analysis: AnalysisSpec = field(default_factory=AnalysisSpec)
     output: OutputSpec = field(default_factory=OutputSpec)
     viscosity: ViscositySpec | None = None
-    resolution_guard: bool = True
+    resolution_guard: str = "warn"
 
     def fluid(self) -> Fluid:
         """The fluid seen by the lines."""
@@ -502,11 +503,7 @@ def parse(data: dict) -> Scene:
     degree = _num(disc, "degree", "discretisation", 1, MAX_DEGREE, 4, integer=True)
     qd = _num(disc, "quadrature_degree", "discretisation", 1, 40, None, integer=True)
     viscosity = _viscosity(disc)
-    guard = disc.get("resolution_guard", True)
-    if not isinstance(guard, bool):
-        raise SceneError(
-            "discretisation.resolution_guard", f"expected true or false, got {guard!r}"
-        )
+    guard = _str(disc, "resolution_guard", "discretisation", FRONT_MODES, default="warn")
     if "time" not in data:
         raise SceneError("time", "missing (required)")
     st = data.get("statics", {"enabled": True})

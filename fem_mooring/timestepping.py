@@ -60,8 +60,11 @@ class Integrator:
             refused otherwise (:class:`fem_mooring.guards.StepGuard`).
         energy_guard: stop an explicit run when the energy balance of its lines grows
             (:mod:`fem_mooring.guards`; the implicit types offered are A-stable).
-        resolution_guard: stop at a slack–taut front the mesh does not resolve, with or
-            without shock capturing (:class:`fem_mooring.viscosity.FrontGuard`).
+        resolution_guard: what to do at a slack–taut front the mesh does not resolve,
+            with or without shock capturing (:class:`fem_mooring.viscosity.FrontGuard`):
+            ``"warn"`` (default) records it in :attr:`resolution_warning` and goes on,
+            ``"stop"`` raises :class:`NumericalFailure`, ``"off"`` does not look.  ``True``
+            and ``False`` mean ``"stop"`` and ``"off"``.
     """
 
     def __init__(
@@ -76,7 +79,7 @@ class Integrator:
         jacobian_lag: int = 1,
         force_cfl: bool = False,
         energy_guard: bool = True,
-        resolution_guard: bool = True,
+        resolution_guard: str | bool = "warn",
     ):
         self.system = system
         self.cfl = float(cfl)
@@ -109,7 +112,11 @@ class Integrator:
         self.energy_guard = bool(energy_guard)
         self.balance: _energy.EnergyBalance | None = None
         cable = getattr(system, "cable", system)
-        self.fronts = FrontGuard.of(cable) if resolution_guard else None
+        self.front_mode = guards.front_mode(resolution_guard)
+        self.fronts = FrontGuard.of(cable) if self.front_mode != "off" else None
+        #: First unresolved front met in ``"warn"`` mode (time, line, element, indicator,
+        #: message), with the count of checks that found one and the worst indicator.
+        self.resolution_warning: dict | None = None
         self._dt_step = self.dt_nominal
         self.ts = ts
         self.rhs_calls = 0
@@ -248,8 +255,28 @@ class Integrator:
         if check and self.fronts is not None:
             hit = self.fronts.check(x[: self.system.cable_size])
             if hit is not None:
-                return guards.front_failure(self.system, self.fronts, t, *hit)
+                failure = guards.front_failure(self.system, self.fronts, t, *hit)
+                if self.front_mode == "stop":
+                    return failure
+                self._record_front(t, hit, failure)
         return None
+
+    def _record_front(self, t: float, hit, failure: NumericalFailure) -> None:
+        w = self.resolution_warning
+        if w is None:
+            s, k, e = hit
+            self.resolution_warning = {
+                "time": t,
+                "line": self.system.lines[k].spec.name,
+                "element": e,
+                "indicator": s,
+                "worst_indicator": s,
+                "checks": 1,
+                "message": guards.front_warning(str(failure)),
+            }
+            return
+        w["checks"] += 1
+        w["worst_indicator"] = max(w["worst_indicator"], hit[0])
 
     # -- driver -----------------------------------------------------------------------
     def diagnose(self, t: float, dt: float, x: np.ndarray) -> NumericalFailure:
@@ -308,6 +335,7 @@ class Integrator:
         x.getArray()[:] = x0
         self._last_good = np.array(x0, copy=True)
         self.balance = None
+        self.resolution_warning = None
         if self.energy_guard and self.explicit and _energy.applicable(self.system) is None:
             self.balance = _energy.EnergyBalance(self.system, t0, x0)
         self._targets = [float(t) for t in output_times if t > t0 + 1e-12]

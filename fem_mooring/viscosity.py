@@ -104,6 +104,11 @@ def line_indicators(system, x: np.ndarray | None = None) -> list[np.ndarray]:
     return out
 
 
+FRONT_MODES = ("warn", "stop", "off")
+"""What the front guard does at an unresolved front: record it and go on (default), stop
+the run, or not look (``[discretisation] resolution_guard``)."""
+
+
 class FrontGuard:
     """Finds slack–taut fronts the mesh does not resolve.
 

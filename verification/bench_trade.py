@@ -133,6 +133,7 @@ def run_ours(cfg: dict, period: float, repeats: int, extra: list[str] = ()) -> d
         steps=summary["steps"],
         dofs=summary["dofs"],
         rhs_calls=summary["rhs_calls"],
+        resolution_warning=summary.get("resolution_warning"),
     )
     return out
 
@@ -298,6 +299,9 @@ def markdown(res: dict) -> str:
         + ", ".join(f"{LABELS[q]} = {res['reference'][q]:.5g}" for q in QUANTITIES)
         + f" ({res['reference']['wall_time_s']:.0f} s).",
     ]
+    if res["reference"].get("resolution_warning"):
+        w = res["reference"]["resolution_warning"]
+        lines.append(f"The reference met a slack–taut front at t = {w['time']:.4g} s (warning).")
     chk = res["reference_check"]
     if chk.get("error"):
         lines.append(
@@ -318,12 +322,19 @@ def markdown(res: dict) -> str:
             continue
         e = r["error"]
         own = r.get("error_self", e)
+        mark = " (front warning)" if r.get("resolution_warning") else ""
         lines.append(
-            f"| {r['code']} | {r['label']} | {r['wall_time_s']:.3g} | "
+            f"| {r['code']} | {r['label']}{mark} | {r['wall_time_s']:.3g} | "
             + " | ".join(f"{r[q]:.4g} ({e[q]:.1%})" for q in QUANTITIES)
             + f" | {e['max']:.2%} | {own['max']:.2%} |"
         )
     lines.append("")
+    if any(r.get("resolution_warning") for r in res["fem_mooring"]):
+        lines += [
+            "(front warning): the run met a slack–taut front its mesh may not resolve "
+            "(`resolution_warning` in its summary, docs/stability.md §1).",
+            "",
+        ]
     for tol, t in res["targets"].items():
         lines.append(
             f"- at {float(tol):.1%}: fem_mooring {_target(t['fem_mooring'])}; MoorDyn against "

@@ -117,7 +117,8 @@ def simulate(cell: Cell, t_end: float, step_scale: float = 1.0) -> dict:
             dt=dt,
             options=dict(cell.options),
             force_cfl=cell.force_cfl,
-            resolution_guard=sc.resolution_guard,
+            # the matrix counts a warned front as a diagnosis: "warn" runs stop here
+            resolution_guard="stop" if sc.resolution_guard == "warn" else sc.resolution_guard,
         )
         trace = Trace(dyn)
         if energy_mod.applicable(dyn) is None:

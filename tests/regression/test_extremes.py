@@ -72,3 +72,43 @@ def test_classification_can_fail():
     assert told["outcome"] == "diagnosed"
     nan = classify(cell, _run(ok, _Balance(math.nan)), None)
     assert nan["outcome"] == "undetected" and nan["energy_growth"] is None
+
+
+def _dropped_slack():
+    from verification.extremes_cells import all_cells
+
+    (cell,) = [c for c in all_cells() if c.label == "EA = 1e4 N, dropped slack, 1e4 s"]
+    return cell
+
+
+def _run_front(mode, t_end=4.0):
+    from fem_mooring.timestepping import Integrator
+    from verification.extremes import _build
+
+    cell = _dropped_slack()
+    _, dyn, x0 = _build(cell, t_end)
+    integ = Integrator(dyn, cfl=0.5, resolution_guard=mode)
+    return integ, lambda: integ.run(x0, 0.0, np.linspace(0.5, t_end, 8))
+
+
+def test_front_guard_modes():
+    """ "stop" raises at the unresolved front, "warn" records the same front and goes on,
+    "off" does not look; the warning's time is the stop's time."""
+    import pytest
+
+    from fem_mooring.errors import NumericalFailure
+
+    integ, go = _run_front("stop")
+    with pytest.raises(NumericalFailure, match="unresolved slack–taut front") as exc:
+        go()
+    t_stop = exc.value.time
+    integ, go = _run_front("warn")
+    x = go()
+    w = integ.resolution_warning
+    assert np.all(np.isfinite(x)) and w is not None
+    assert w["time"] == t_stop and w["checks"] >= 1
+    assert w["worst_indicator"] >= w["indicator"] > integ.fronts.level
+    assert w["message"].startswith("warning: unresolved slack–taut front")
+    integ, go = _run_front("off")
+    go()
+    assert integ.fronts is None and integ.resolution_warning is None

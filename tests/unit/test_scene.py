@@ -114,3 +114,27 @@ def test_cli_bad_input_exits_2_without_traceback(tmp_path):
     assert p.returncode == 2
     assert "lines[0].elements" in p.stderr and "Traceback" not in p.stderr
     assert len([ln for ln in p.stderr.splitlines() if ln.startswith("fem-mooring")]) == 1
+
+
+def test_resolution_guard_modes(tmp_path):
+    """``[discretisation] resolution_guard`` is warn (default), stop or off; anything else
+    is refused with the field named."""
+    import pytest
+
+    from fem_mooring.guards import front_mode
+
+    base = (CASES / "line2_cyclic.toml").read_text()
+
+    def load_scene_text(text):
+        return parse(tomllib.loads(text))
+
+    assert load_scene_text(base).resolution_guard == "warn"
+    for mode in ("warn", "stop", "off"):
+        text = base.replace("[discretisation]", f'[discretisation]\nresolution_guard = "{mode}"')
+        assert load_scene_text(text).resolution_guard == mode
+    bad = base.replace("[discretisation]", "[discretisation]\nresolution_guard = true")
+    with pytest.raises(SceneError, match="discretisation.resolution_guard"):
+        load_scene_text(bad)
+    assert front_mode(True) == "stop" and front_mode(False) == "off"
+    with pytest.raises(ValueError):
+        front_mode("maybe")
