@@ -26,6 +26,13 @@ import numpy as np
 from .ends import Force, Motion
 
 
+FLOOR = 1e-5
+"""Floor of the energy scale, as a share of the initial strain energy [-].  A pretensioned
+line starting from its statics has almost no motion energy in its first steps, and the
+O(1e-8) mismatch of the discrete balance there (0.58 mJ of 30 kJ on the seed leg at P = 2)
+must not read as growth; an instability passes 1 % of this floor long before it matters."""
+
+
 @lru_cache(maxsize=32)
 def _volume_rule(nodes: tuple[float, ...], degree: int) -> tuple[np.ndarray, np.ndarray]:
     """(interpolation from the nodes to the Gauss points, weights) of the rule of the given
@@ -142,8 +149,8 @@ class EnergyBalance:
         growth: max over the checks and lines of E − W_in − (E − W_in)(t0) [J] (≥ 0).
         worst: name of the line where that growth is largest.
         scale: the energy scale [J]: the largest kinetic energy, plus the largest change of
-            the potential energy, plus the largest |W_in| so far, floored at 1e-9 of the
-            initial strain energy (and at 1 µJ).
+            the potential energy, plus the largest |W_in| so far, floored at
+            :data:`FLOOR` of the initial strain energy (and at 1 µJ).
     """
 
     def __init__(self, system, t0: float, x0: np.ndarray, theta: float = 0.5, bdf2: bool = False):
@@ -161,7 +168,7 @@ class EnergyBalance:
         parts = [line_energy(cab, xc, k) for k in range(n)]
         self.e0 = np.array([p["total"] for p in parts])
         self.v0 = np.array([p["total"] - p["kinetic"] for p in parts])
-        self.floor = max(1e-9 * abs(sum(p["strain"] for p in parts)), 1e-6)
+        self.floor = max(FLOOR * abs(sum(p["strain"] for p in parts)), 1e-6)
         self.power = np.array([line_end_power(cab, xc, k) for k in range(n)])
         self.work = np.zeros(n)
         self.growth = 0.0

@@ -127,3 +127,22 @@ def test_lost_newton_convergence_is_named():
 def test_scene_force_cfl_must_be_boolean():
     with pytest.raises(SceneError, match="time.force_cfl"):
         load(CASES / "line2_cyclic.toml", ["time.force_cfl=1"])
+
+
+def test_energy_guard_is_quiet_at_the_start_of_a_pretensioned_leg():
+    """The seed leg from its statics has almost no motion energy in its first steps; the
+    discrete balance's O(1e-8) mismatch there must not read as growth (it did with a
+    scale floor of 1e-9 of the strain energy: stopped at t = 0.014 s)."""
+    from fem_mooring import guards
+    from fem_mooring.runner import initial_state, prepare
+    from fem_mooring.scene import load
+    from verification import bench_trade as bt
+
+    cfg = {"degree": 2, "n1": 3, "n2": 5, "ts": "ssp", "cfl": 0.5}
+    sc = load(bt.SCENE, bt.overrides(cfg, 5.0))
+    prep = prepare(sc)
+    x0 = initial_state(prep, log=lambda *a: None)
+    prep.integ.run(x0, 0.0, np.linspace(0.01, 0.3, 30))
+    b = prep.integ.balance
+    assert b is not None and b.growth > 0.0
+    assert b.relative_growth < guards.ENERGY_GROWTH_TOL
