@@ -25,7 +25,6 @@ import numpy as np
 
 from .ends import Force, Motion
 
-
 FLOOR = 1e-5
 """Floor of the energy scale, as a share of the initial strain energy [-].  A pretensioned
 line starting from its statics has almost no motion energy in its first steps, and the
