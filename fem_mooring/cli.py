@@ -8,7 +8,7 @@
                            [--temporal] [--json PATH]
     fem-mooring verify extremes [--fast] [--only TEXT] [--json PATH] [--markdown PATH]
     fem-mooring bench cable [--quick] [--json PATH]
-    fem-mooring bench trade [--periods 5,4] [--repeats 3] [--quick] [--json PATH]
+    fem-mooring bench trade [--periods 5,4] [--repeats 3] [--quick] [--json PATH] [--resume]
 
 PETSc options (single dash: ``-ts_type bdf -ts_dt 0.01 -snes_monitor``) pass through to
 PETSc unchanged.  Exit codes: 0 success, 2 bad input (one line naming the field),
@@ -120,6 +120,7 @@ def _parser() -> argparse.ArgumentParser:
     t.add_argument("--repeats", type=int, default=3, help="timed runs per configuration")
     t.add_argument("--quick", action="store_true")
     t.add_argument("--json", type=Path, default=None)
+    t.add_argument("--resume", action="store_true", help="run only the configurations --json lacks")
     return p
 
 
@@ -294,6 +295,7 @@ def _bench(args) -> int:
         from verification import bench_trade
 
         argv = ["--periods", args.periods, "--repeats", str(args.repeats)]
+        argv += ["--resume"] if args.resume else []
         argv += (["--quick"] if args.quick else []) + (
             ["--json", str(args.json)] if args.json else []
         )

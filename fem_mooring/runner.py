@@ -149,6 +149,7 @@ def prepare(scene: Scene) -> Prepared:
         options=ts.petsc,
         force_cfl=ts.force_cfl,
         resolution_guard=scene.resolution_guard,
+        jacobian_lag=ts.jacobian_lag,
     )
     return Prepared(scene, system, dynamic, integ)
 

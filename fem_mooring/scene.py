@@ -78,6 +78,9 @@ class TimeSpec:
         petsc: extra PETSc options (keys without the leading dash).
         force_cfl: run an explicit scheme above its linear stability bound (refused
             otherwise, see ``docs/stability.md``).
+        jacobian_lag: implicit types keep a Jacobian (and its LU factors) for up to this
+            many steps while Newton converges in two iterations [steps]; 1 (default)
+            builds a fresh one at every Newton iteration (``docs/performance.md``).
     """
 
     t_end: float
@@ -87,6 +90,7 @@ class TimeSpec:
     dt: float | None = None
     petsc: dict = field(default_factory=dict)
     force_cfl: bool = False
+    jacobian_lag: int = 1
 
 
 @dataclass(frozen=True)
@@ -426,7 +430,19 @@ def _line(d: Any, k: int, materials: dict, env: EnvironmentSpec, bodies=None) ->
 def _time(d: Any, period: float | None = None) -> TimeSpec:
     d = _table(d, "time")
     _keys(
-        d, "time", {"t_end", "periods", "output_dt", "cfl", "ts_type", "dt", "petsc", "force_cfl"}
+        d,
+        "time",
+        {
+            "t_end",
+            "periods",
+            "output_dt",
+            "cfl",
+            "ts_type",
+            "dt",
+            "petsc",
+            "force_cfl",
+            "jacobian_lag",
+        },
     )
     if "periods" in d:
         if "t_end" in d:
@@ -452,6 +468,7 @@ def _time(d: Any, period: float | None = None) -> TimeSpec:
         dt=dt,
         petsc={k: str(v) for k, v in petsc.items()},
         force_cfl=force,
+        jacobian_lag=_num(d, "jacobian_lag", "time", 1, 10000, 1, integer=True),
     )
 
 

@@ -56,6 +56,10 @@ CONFIGS = [
     {"degree": 2, "n1": 5, "n2": 10, "ts": "bdf", "dt": 0.01},
     {"degree": 4, "n1": 5, "n2": 10, "ts": "bdf", "dt": 0.01},
     {"degree": 4, "n1": 5, "n2": 10, "ts": "bdf", "dt": 0.005},
+    # BDF that retries a step whose Newton solve failed, at a quarter of the step
+    # (PETSc -ts_max_snes_failures -1): without it BDF stops in the first slack-snap
+    {"degree": 4, "n1": 3, "n2": 5, "ts": "bdf", "dt": 0.02, "retry": True},
+    {"degree": 4, "n1": 3, "n2": 5, "ts": "bdf", "dt": 0.01, "retry": True},
 ]
 #: ``--quick``: a smoke run of the whole harness (3 periods, 1 analysed cycle, coarse
 #: reference); its numbers say nothing about accuracy.
@@ -89,7 +93,8 @@ FULL.update(md_segments=MD_SEGMENTS, md_fractions=MD_DT_FRACTIONS, md_reference=
 
 def label(cfg: dict) -> str:
     step = f"CFL {cfg['cfl']}" if "cfl" in cfg else f"dt {cfg['dt']} s"
-    return f"P{cfg['degree']} N{cfg['n1']}/{cfg['n2']} {cfg['ts']} {step}"
+    retry = " retry" if cfg.get("retry") else ""
+    return f"P{cfg['degree']} N{cfg['n1']}/{cfg['n2']} {cfg['ts']}{retry} {step}"
 
 
 def overrides(cfg: dict, period: float, extra: list[str] = ()) -> list[str]:
@@ -105,6 +110,8 @@ def overrides(cfg: dict, period: float, extra: list[str] = ()) -> list[str]:
         sets.append(f"time.cfl={cfg['cfl']}")
     else:
         sets.append(f"time.dt={cfg['dt']}")
+    if cfg.get("retry"):
+        sets.append("time.petsc.ts_max_snes_failures=-1")
     return sets
 
 
@@ -173,19 +180,41 @@ def cheapest(rows: list[dict], key: str, tol: float) -> dict | None:
     return min(ok, key=lambda r: r["wall_time_s"]) if ok else None
 
 
-def study(period: float, repeats: int, plan: dict, log=print, save=lambda res: None) -> dict:
+def study(
+    period: float,
+    repeats: int,
+    plan: dict,
+    log=print,
+    save=lambda res: None,
+    previous: dict | None = None,
+) -> dict:
+    """The work-precision study at one period.
+
+    ``previous``: an earlier result of the same study (same period and plan); its
+    reference and the runs it has are kept, only the configurations it lacks are run.
+    """
     from . import peer_moordyn as pm
 
     extra = plan["sets"]
     log(f"== T_p = {period} s: reference {label(plan['reference'])}")
-    ref = run_ours(plan["reference"], period, 1, extra)
+    if previous is not None:
+        ref = {k: v for k, v in previous["reference"].items() if k != "config"}
+        chk = {k: v for k, v in previous["reference_check"].items() if k not in ("config", "error")}
+        log("  reference and runs kept from the previous result")
+    else:
+        ref = run_ours(plan["reference"], period, 1, extra)
     if "failure" in ref:
         raise RuntimeError(f"reference run failed: {ref['failure']}")
     log("  reference: " + ", ".join(f"{LABELS[q]} = {ref[q]:.6g}" for q in QUANTITIES))
-    chk = run_ours(plan["reference_check"], period, 1, extra)
+    if previous is None:
+        chk = run_ours(plan["reference_check"], period, 1, extra)
     self_conv = errors(chk, ref) if "failure" not in chk else None
+    done = {r["label"]: r for r in (previous or {}).get("fem_mooring", [])}
     rows = []
     for cfg in plan["configs"]:
+        if label(cfg) in done:
+            rows.append(done[label(cfg)])
+            continue
         r = run_ours(cfg, period, repeats, extra)
         r.update(code="fem_mooring", label=label(cfg), config=cfg)
         r["family"] = "fem_mooring explicit" if cfg["ts"] == "ssp" else "fem_mooring implicit"
@@ -195,7 +224,9 @@ def study(period: float, repeats: int, plan: dict, log=print, save=lambda res: N
         rows.append(r)
         save({"period": period, "reference": ref, "fem_mooring": rows, "partial": True})
     md_rows, md_ref = [], None
-    if pm.available():
+    if previous is not None and previous.get("moordyn_available"):
+        md_rows, md_ref = previous["moordyn"], previous["moordyn_reference"]
+    elif pm.available():
         mref = plan["md_reference"]
         md_ref = run_moordyn(mref["segments"], mref["dt"], period, 1, extra)
         md_ref["config"] = mref
@@ -222,7 +253,7 @@ def study(period: float, repeats: int, plan: dict, log=print, save=lambda res: N
         "fem_mooring": rows,
         "moordyn_reference": md_ref,
         "moordyn": md_rows,
-        "moordyn_available": pm.available(),
+        "moordyn_available": bool(md_rows) or pm.available(),
     }
     out["targets"] = targets(rows, md_rows)
     return out
@@ -362,18 +393,28 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--repeats", type=int, default=3)
     p.add_argument("--quick", action="store_true", help="two configurations per code")
     p.add_argument("--json", type=Path, default=ROOT / "results" / "bench_trade.json")
+    p.add_argument(
+        "--resume",
+        action="store_true",
+        help="keep the reference and the runs already in --json; run only the missing ones",
+    )
     args = p.parse_args(argv)
     periods = [float(x) for x in args.periods.split(",") if x]
     t0 = time.perf_counter()
     results = []
     args.json.parent.mkdir(parents=True, exist_ok=True)
+    before = {}
+    if args.resume and args.json.exists():
+        before = {r["period"]: r for r in json.loads(args.json.read_text())["results"]}
     for tp in periods:
         partial = args.json.with_name(args.json.stem + f"_T{tp:g}.partial.json")
 
         def save(r, partial=partial):
             partial.write_text(json.dumps(r, indent=2, default=float) + "\n")
 
-        res = study(tp, args.repeats, QUICK if args.quick else FULL, save=save)
+        res = study(
+            tp, args.repeats, QUICK if args.quick else FULL, save=save, previous=before.get(tp)
+        )
         results.append(res)
         plot(args.json.with_name(f"trade_T{tp:g}.png"), res)
         doc = {

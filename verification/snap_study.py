@@ -118,14 +118,30 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--amplitude", type=float, default=5.0, help="fairlead amplitude a [m]")
     p.add_argument("--levels", default=",".join(str(k) for k in LEVELS))
     p.add_argument("--json", type=Path, default=None)
+    p.add_argument(
+        "--limiters", default="none,viscosity", help="which runs per level: none, viscosity"
+    )
+    p.add_argument(
+        "--append",
+        action="store_true",
+        help="add to the runs already in --json (same amplitude), replacing equal ones",
+    )
     args = p.parse_args(argv)
     import logging
 
     logging.getLogger().setLevel(logging.WARNING)
     levels = [int(v) for v in args.levels.split(",")]
+    which = [v.strip() for v in args.limiters.split(",") if v.strip()]
+    bad = set(which) - {"none", "viscosity"}
+    if bad:
+        p.error(f"--limiters: {sorted(bad)} not allowed; allowed: none, viscosity")
     records = []
+    if args.append and args.json and args.json.exists():
+        records = [r for r in json.loads(args.json.read_text()) if r["amplitude"] == args.amplitude]
     for k in levels:
-        for lim in (False, True):
+        for lim in (name == "viscosity" for name in which):
+            lname = "viscosity" if lim else "none"
+            records = [r for r in records if (r["level"], r["limiter"]) != (k, lname)]
             r = run(args.amplitude, k, lim)
             print(
                 f"  {r['limiter']:9s} k={k}: B {r['peak_B'] / 1e3:.4g} kN, "

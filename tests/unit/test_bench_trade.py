@@ -53,3 +53,37 @@ def test_configuration_overrides_name_scene_fields():
     assert "discretisation.degree=3" in sets
     assert "lines.line2.elements=8" in sets
     assert "time.dt=0.01" in sets and "lines.line2.end.period=4.0" in sets
+
+
+def test_retry_configuration_sets_the_petsc_option():
+    cfg = {"degree": 4, "n1": 3, "n2": 5, "ts": "bdf", "dt": 0.02, "retry": True}
+    assert "time.petsc.ts_max_snes_failures=-1" in bt.overrides(cfg, 5.0)
+    assert bt.label(cfg) == "P4 N3/5 bdf retry dt 0.02 s"
+    plain = dict(cfg, retry=False)
+    assert "time.petsc.ts_max_snes_failures=-1" not in bt.overrides(plain, 5.0)
+
+
+def test_resume_runs_only_the_missing_configurations(monkeypatch):
+    """A resumed study keeps the reference, the runs and MoorDyn's rows it has."""
+    calls = []
+    ref = {"tension_range_B": 2e4, "tension_range_C": 4e4, "surge_amplitude": 1.5}
+    ref["pitch_amplitude"] = 0.4
+
+    def fake(cfg, period, repeats, extra=()):
+        calls.append(bt.label(cfg))
+        return {**ref, "wall_time_s": 1.0, "times_s": [1.0]}
+
+    monkeypatch.setattr(bt, "run_ours", fake)
+    monkeypatch.setattr(bt, "run_moordyn", lambda *a, **k: {**ref, "wall_time_s": 0.1})
+    a, b = ({"degree": d, "n1": 3, "n2": 5, "ts": "ssp", "cfl": 0.5} for d in (2, 4))
+    plan = {"sets": [], "reference": a, "reference_check": b, "configs": [a]}
+    plan.update(md_segments=(), md_fractions=(), md_reference={"segments": 5, "dt": 1e-3})
+    first = bt.study(5.0, 1, plan, log=lambda *x: None)
+    md_row = {**_row("md", 0.5, 0.1), "code": "moordyn"}
+    first.update(moordyn=[md_row], moordyn_available=True)
+    calls.clear()
+    plan["configs"] = [a, b]
+    again = bt.study(5.0, 1, plan, log=lambda *x: None, previous=first)
+    assert calls == [bt.label(b)]  # no reference, no check, no repeat of a
+    assert [r["label"] for r in again["fem_mooring"]] == [bt.label(a), bt.label(b)]
+    assert again["moordyn"] == [md_row]
