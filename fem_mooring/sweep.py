@@ -228,6 +228,9 @@ def sweep(
         s = json.loads((d / "summary.json").read_text()) if (d / "summary.json").exists() else {}
         rec = {k.split(".")[-1]: v for k, v in a}
         rec.update({k: v for k, v in s.items() if not isinstance(v, dict | list)})
+        if "resolution_warning" in s:  # time [s] of the first unresolved front, or empty
+            w = s["resolution_warning"]
+            rec["front_warning_t"] = "" if not w else w["time"]
         rec["dir"] = d.name
         records.append(rec)
     write_envelope(out, records, [k.split(".")[-1] for k in keys])

@@ -199,6 +199,7 @@ def test_sweep_resumes_and_records_failures(tmp_path):
     assert p.returncode == 0, p.stderr[-3000:]
     rows = (tmp_path / "envelope.csv").read_text().splitlines()
     assert len(rows) == 5
+    assert "front_warning_t" in rows[0].split(",")  # the front guard's warning, per point
     failed = [d for d in tmp_path.iterdir() if d.is_dir() and "cfl=5.0" in d.name]
     assert len(failed) == 2
     for d in failed:  # the CFL-violating points are recorded with their diagnosis
