@@ -251,6 +251,23 @@ def stable_step(scheme: Scheme, eigenvalues: np.ndarray) -> float:
     lam = lam[np.abs(lam) > 0.0]
     if lam.size == 0:
         return np.inf
+    # negative reals (drag, friction: state dependent, every step) lie on the direction
+    # φ = π of the table, so their limit is the real interval over |λ|; the rest (the
+    # seabed's damped spring: constant per line) goes through the table, memoised
+    neg = (lam.imag == 0.0) & (lam.real < 0.0)
+    out = np.inf
+    if neg.any():
+        out = float(stability_radii(scheme)[-1] / np.max(-lam.real[neg]))
+    rest = lam[~neg]
+    if rest.size:
+        out = min(out, _table_step(scheme, tuple(rest.tolist())))
+    return out
+
+
+@lru_cache(maxsize=256)
+def _table_step(scheme: Scheme, lam: tuple[complex, ...]) -> float:
+    """:func:`stable_step` of eigenvalues by the tabulated stability radii."""
+    lam = np.asarray(lam, dtype=complex)
     radii = stability_radii(scheme)
     phi = np.clip(np.abs(np.angle(lam)), ANGLES[0], ANGLES[-1])
     i = np.clip(np.searchsorted(ANGLES, phi), 1, len(ANGLES) - 1)

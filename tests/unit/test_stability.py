@@ -69,3 +69,22 @@ def test_axis_intervals_and_stable_step():
     assert abs(R) == pytest.approx(1.0, abs=1e-4)  # the real interval ends on |R| = 1
     assert stable_step(SSP, np.array([-100.0])) == pytest.approx(r_real / 100.0, rel=1e-12)
     assert stable_step(SSP, np.array([], dtype=complex)) == np.inf
+
+
+def test_stable_step_fast_path_matches_the_table():
+    """Negative reals by the real interval, the rest by the memoised table: the same step
+    as the table on all eigenvalues at once (the former single path)."""
+    from fem_mooring.stability import Scheme, _table_step, stable_step
+
+    rng = np.random.default_rng(7)
+    scheme = Scheme("ssp", (("ts_ssp_type", "rks3"), ("ts_ssp_nstages", "4")))
+    for _ in range(50):
+        reals = -(10.0 ** rng.uniform(-1, 4, rng.integers(0, 4)))
+        cplx = 10.0 ** rng.uniform(-1, 4, rng.integers(0, 3)) * np.exp(
+            1j * rng.uniform(0.5 * np.pi, np.pi, 1)
+        )
+        growing = rng.uniform(0.1, 10.0, rng.integers(0, 2))
+        lam = np.concatenate([reals, cplx, growing, [0.0]]).astype(complex)
+        nz = lam[np.abs(lam) > 0]
+        want = _table_step(scheme, tuple(nz.tolist())) if nz.size else np.inf
+        assert stable_step(scheme, lam) == pytest.approx(want, rel=1e-12)
