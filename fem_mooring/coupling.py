@@ -137,16 +137,15 @@ class CoupledSystem:
             nodes = cable.line_nodes[a.line][0 if a.which == 0 else -1]
             w = line.end_weights[a.which]
             val = w @ cable.nodal(x[:nc])[nodes]
-            qd = None
-            if cable.end_damping(a.line, a.which):
-                qd = w @ cable.udot.x.array.reshape(-1, 9)[nodes, 6:9]
-            f_ref = cable.trace_force(a.line, a.which, val, qd)
+            xi = cable.end_damping(a.line, a.which)
+            qd = w @ cable.udot.x.array.reshape(-1, 9)[nodes, 6:9] if xi else None
+            f_ref = cable.trace_force(a.line, a.which, val, qd, xi)
             dF = np.zeros((3, 9))  # ∂F/∂trace; r does not enter the force
             for c in range(3, 9):
                 h = 1e-7 * max(1.0, abs(val[c]))
                 vp = val.copy()
                 vp[c] += h
-                dF[:, c] = (cable.trace_force(a.line, a.which, vp, qd) - f_ref) / h
+                dF[:, c] = (cable.trace_force(a.line, a.which, vp, qd, xi) - f_ref) / h
             b = self.bodies[a.body]
             U = self.body_state(x, a.body)
             dR = np.zeros((self.STATE, 3))  # ∂R_b/∂F = −∂rhs_b/∂F

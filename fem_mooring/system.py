@@ -364,13 +364,13 @@ class CableSystem:
         nodes = self.line_nodes[k][0 if which == 0 else -1]
         w = line.end_weights[which]
         val = w @ self.nodal(x)[nodes]
-        qd = None
-        if self.end_damping(k, which):
-            qd = w @ self.udot.x.array.reshape(-1, 9)[nodes, 6:9]
-        return self.trace_force(k, which, val, qd)
+        xi = self.end_damping(k, which)
+        qd = w @ self.udot.x.array.reshape(-1, 9)[nodes, 6:9] if xi else None
+        return self.trace_force(k, which, val, qd, xi)
 
-    def trace_force(self, k: int, which: int, val, qd=None) -> np.ndarray:
-        """:meth:`end_force` from the end trace ``val`` = (r, v, q) and q_t there [N]."""
+    def trace_force(self, k: int, which: int, val, qd=None, xi=None) -> np.ndarray:
+        """:meth:`end_force` from the end trace ``val`` = (r, v, q) and q_t there [N];
+        ``xi``: the end's tension damping (:meth:`end_damping`, computed when None)."""
         line = self.lines[k]
         vx, vy, vz, qx, qy, qz = val[3:9].tolist()
         stretch = math.sqrt(qx * qx + qy * qy + qz * qz)
@@ -379,7 +379,8 @@ class CableSystem:
         T = 0.0
         if eps > 0.0:
             T = law.elastic(eps)
-            xi = self.end_damping(k, which)
+            if xi is None:
+                xi = self.end_damping(k, which)
             if xi and qd is not None:
                 T += xi * (qx * qd[0] + qy * qd[1] + qz * qd[2]) / stretch
             T = max(T, 0.0)

@@ -2,12 +2,30 @@
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 CASES = ROOT / "cases"
+
+
+def run_cmd(scene: str, *args: str) -> list[str]:
+    """``python -m fem_mooring run cases/<scene> <args>`` with this interpreter."""
+    return [sys.executable, "-m", "fem_mooring", "run", str(CASES / scene), *args]
+
+
+def scene_paths(d, prefix=()) -> list[tuple]:
+    """Every (container, key) address in a nested scene dictionary (for the fuzz tests)."""
+    out = []
+    items = d.items() if isinstance(d, dict) else enumerate(d)
+    for k, v in items:
+        out.append(prefix + (k,))
+        if isinstance(v, dict | list):
+            out.extend(scene_paths(v, prefix + (k,)))
+    return out
+
 
 POLYESTER = [5.8238e6, -66.701e6, 1006.6e6, -1294.2e6, 13367e6]
 

@@ -5,7 +5,6 @@ import json
 import os
 import signal
 import subprocess
-import sys
 import time
 from pathlib import Path
 
@@ -14,19 +13,15 @@ import numpy as np
 import pytest
 
 from fem_mooring import checkpoint
-from tests.helpers import CASES, ROOT
+from tests.helpers import ROOT, run_cmd
 
 FLUSH = 0.5  # [s] simulated time between partial writes
 TIMEOUT = 120.0  # [s] wall: the run's first flushes take a few seconds
 
 
 def _spawn(out: Path, *extra: str) -> subprocess.Popen:
-    cmd = [
-        sys.executable,
-        "-m",
-        "fem_mooring",
-        "run",
-        str(CASES / "line2_cyclic.toml"),
+    cmd = run_cmd(
+        "line2_cyclic.toml",
         "--set",
         "time.t_end=60",
         "--set",
@@ -34,7 +29,7 @@ def _spawn(out: Path, *extra: str) -> subprocess.Popen:
         *extra,
         "--out",
         str(out),
-    ]
+    )
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     return subprocess.Popen(
         cmd,
@@ -139,7 +134,7 @@ def test_stopped_run_keeps_results_to_the_last_output_and_resumes(tmp_path, sig)
     ck = checkpoint.read(tmp_path / checkpoint.NAME)
     assert ck.time == t
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    cmd = [sys.executable, "-m", "fem_mooring", "run", str(CASES / "line2_cyclic.toml")]
+    cmd = run_cmd("line2_cyclic.toml")
     cmd += ["--set", "time.t_end=60", "--set", f"output.flush_every={FLUSH}", *extra]
     r = subprocess.run(
         cmd + ["--out", str(tmp_path), "--resume"], capture_output=True, text=True, env=env

@@ -10,7 +10,6 @@ import os
 import shutil
 import signal
 import subprocess
-import sys
 import time
 from pathlib import Path
 
@@ -21,7 +20,7 @@ import pytest
 from fem_mooring import checkpoint, runner
 from fem_mooring.runner import run_scene
 from fem_mooring.scene import load
-from tests.helpers import CASES, ROOT
+from tests.helpers import CASES, ROOT, run_cmd
 
 RTOL = 1e-12  # relative; the same step sequence gives the same numbers up to round-off
 
@@ -87,12 +86,8 @@ def test_restart_reproduces_the_uninterrupted_run(tmp_path, monkeypatch, name):
 
 
 def _cmd(out: Path, *extra: str) -> list[str]:
-    return [
-        sys.executable,
-        "-m",
-        "fem_mooring",
-        "run",
-        str(CASES / "line2_cyclic.toml"),
+    return run_cmd(
+        "line2_cyclic.toml",
         "--set",
         "time.t_end=6.0",
         "--set",
@@ -100,7 +95,7 @@ def _cmd(out: Path, *extra: str) -> list[str]:
         "--out",
         str(out),
         *extra,
-    ]
+    )
 
 
 ENV = {**os.environ, "PYTHONPATH": str(ROOT)}

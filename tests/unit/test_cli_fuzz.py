@@ -25,7 +25,7 @@ from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
 from fem_mooring import cli
-from tests.helpers import CASES, ROOT
+from tests.helpers import CASES, ROOT, scene_paths
 
 NAMES = ("line2_cyclic.toml", "leg_D0_cyclic.toml", "leg_D0_decay.toml")
 BASES = {n: tomllib.loads((CASES / n).read_text()) for n in NAMES}
@@ -92,14 +92,6 @@ def dumps(d: dict) -> str:
 
 
 # ---------------------------------------------------------------------- mutations -----
-def _paths(d, prefix=()):
-    out = []
-    items = d.items() if isinstance(d, dict) else enumerate(d)
-    for k, v in items:
-        out.append(prefix + (k,))
-        if isinstance(v, dict | list):
-            out.extend(_paths(v, prefix + (k,)))
-    return out
 
 
 @st.composite
@@ -107,7 +99,7 @@ def mutated(draw):
     """(scene text as bytes, --set items) of a mutated valid scene."""
     data = copy.deepcopy(BASES[draw(st.sampled_from(NAMES))])
     for _ in range(draw(st.integers(1, 3))):
-        path = draw(st.sampled_from(_paths(data)))
+        path = draw(st.sampled_from(scene_paths(data)))
         node = data
         for k in path[:-1]:
             node = node[k]
@@ -142,7 +134,7 @@ def mutated(draw):
         )
     sets = []
     for _ in range(draw(st.sampled_from([0, 0, 0, 1, 2]))):
-        path = draw(st.sampled_from(_paths(BASES[NAMES[0]]) + [("time", "nope"), ("x",)]))
+        path = draw(st.sampled_from(scene_paths(BASES[NAMES[0]]) + [("time", "nope"), ("x",)]))
         value = draw(
             st.sampled_from(["1e3", "-1", "nan", "inf", '"abc"', "[1, 2]", "{a = 1}", "true", ""])
         )

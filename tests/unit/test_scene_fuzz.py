@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 
 from fem_mooring.errors import SceneError
 from fem_mooring.scene import parse
-from tests.helpers import CASES
+from tests.helpers import CASES, scene_paths
 
 BASES = [
     tomllib.loads((CASES / n).read_text())
@@ -28,22 +28,11 @@ values = st.one_of(
 )
 
 
-def _paths(d, prefix=()):
-    """Every (container, key) address in a nested scene dictionary."""
-    out = []
-    items = d.items() if isinstance(d, dict) else enumerate(d)
-    for k, v in items:
-        out.append(prefix + (k,))
-        if isinstance(v, dict | list):
-            out.extend(_paths(v, prefix + (k,)))
-    return out
-
-
 @st.composite
 def mutated(draw):
     base = copy.deepcopy(draw(st.sampled_from(BASES)))
     for _ in range(draw(st.integers(1, 3))):
-        paths = _paths(base)
+        paths = scene_paths(base)
         path = draw(st.sampled_from(paths))
         node = base
         for k in path[:-1]:
