@@ -3,15 +3,19 @@
 The body frame has its origin at the centre of mass and, for a cylinder, k along the
 axis (pointing up at rest). ``R(b)`` maps inertial to body components (Eq. 3). The state
 is ``U = [O_X, b, v^b, omega^b]`` (Eq. 14, :mod:`buoy.state`). Gravity acts along -z of
-the inertial frame. The equations of motion (Eq. 7 with Eqs. 8-10) are::
+the inertial frame. The equations of motion are::
 
-    M_e d/dt [v; w] = -[w x m v; w x I w] + F_fluid_inertia + F_b + F_d + sum F_i
+    M_e d/dt [v; w] = F_fluid_inertia + F_b + F_d + sum F_i - G(v, w)
 
 with the constant effective mass ``M_e`` (rigid body + added mass, :mod:`buoy.mass`),
 buoyancy and gravity ``F_b = [(rho V - m) g R z; OB x rho V g R z]`` (Eq. 8), drag ``F_d``
 from the hydrodynamic model, mooring loads ``F_i = [R T_i; OM_i x R T_i]`` (Eq. 9, T_i
 inertial) and, for a moving fluid, ``[rho V a_f; OB x rho V a_f] + M_a[:, :3] a_f``
-(Froude-Krylov and fluid-acceleration added mass, Eqs. 10, A.1-A.2).
+(Froude-Krylov and fluid-acceleration added mass, Eqs. 10, A.1-A.2). ``G`` holds the
+velocity-dependent inertial terms of the chosen form (:mod:`buoy.inertia`): Kirchhoff's
+equations by default (added mass included, Munk moment), or the paper's Eq. 7 as printed
+(``inertia_form="paper"``: rigid-body gyroscopic terms only, frame-inconsistent when
+M_a != 0), or MoorDyn v2's form (``"moordyn"``).
 """
 
 from __future__ import annotations
@@ -25,6 +29,7 @@ from .errors import require_finite, require_points, require_positive, require_ve
 from .fluid import Fluid, StillWater
 from .geometry import Cylinder
 from .hydro import NoHydro, make_hydro_model
+from .inertia import make_inertia
 from .mass import added_mass_matrix, effective_mass_inverse, inertia_matrix
 from .quaternion import rotation_matrix
 
@@ -51,6 +56,8 @@ class RigidBody:
         mass_inverse: Precomputed inverse of M_e (e.g. the closed form of Eq. A.12); checked
             against M_e once. Computed numerically once if omitted.
         quaternion_gain: Gain of the norm-restoring term in the quaternion rate [1/s].
+        inertia_form: Velocity-dependent inertial terms: ``"kirchhoff"`` (default),
+            ``"paper"`` (Eq. 7 as printed) or ``"moordyn"`` (:mod:`buoy.inertia`).
     """
 
     def __init__(
@@ -68,6 +75,7 @@ class RigidBody:
         fluid: Fluid | None = None,
         mass_inverse: np.ndarray | None = None,
         quaternion_gain: float = 1.0,
+        inertia_form: str = "kirchhoff",
     ) -> None:
         self.mass = require_positive("mass", mass, "[kg]")
         self.volume = require_positive("volume", volume, "[m^3]")
@@ -97,6 +105,8 @@ class RigidBody:
         self.mass_inverse = minv
         # Translation-only mode (Eqs. 21-22): rotation locked, translational block only.
         self._minv3 = np.linalg.inv(me[:3, :3])
+        self.inertia_form = inertia_form
+        self._inertial_terms = make_inertia(inertia_form, self.mass, self.inertia, ma)
         self._setup_fast_path()
 
     def _setup_fast_path(self) -> None:
@@ -104,7 +114,6 @@ class RigidBody:
         self._net_buoyancy = (rv - self.mass) * g  # [N], along +z inertial
         self._buoyancy = rv * g  # [N]
         self._ob = tuple(self.centre_of_buoyancy.tolist())
-        self._inertia_rows = tuple(tuple(r) for r in self.inertia.tolist())
         self._om = [tuple(p) for p in self.attachment_points.tolist()]
         self._still = bool(getattr(self.fluid, "still", False))
         self._steady = bool(getattr(self.fluid, "steady", False))
@@ -250,19 +259,15 @@ class RigidBody:
         # Drag (Eqs. 11-13 or 19-20).
         d = self.hydro._loads(ux, uy, uz, wx, wy, wz)
 
-        # Gyroscopic terms of Eq. 7: -w x m v and -w x I w.
-        m = self.mass
-        (i00, i01, i02), (i10, i11, i12), (i20, i21, i22) = self._inertia_rows
-        hx = i00 * wx + i01 * wy + i02 * wz
-        hy = i10 * wx + i11 * wy + i12 * wz
-        hz = i20 * wx + i21 * wy + i22 * wz
+        # Velocity-dependent inertial terms (Kirchhoff, Eq. 7 as printed, or MoorDyn's).
+        g = self._inertial_terms.terms((vx, vy, vz), (wx, wy, wz), (-ux, -uy, -uz))
         rhs6 = (
-            fx + d[0] - m * (wy * vz - wz * vy),
-            fy + d[1] - m * (wz * vx - wx * vz),
-            fz + d[2] - m * (wx * vy - wy * vx),
-            mx + d[3] - (wy * hz - wz * hy),
-            my + d[4] - (wz * hx - wx * hz),
-            mz + d[5] - (wx * hy - wy * hx),
+            fx + d[0] - g[0],
+            fy + d[1] - g[1],
+            fz + d[2] - g[2],
+            mx + d[3] - g[3],
+            my + d[4] - g[4],
+            mz + d[5] - g[5],
         )
         acc = (self.mass_inverse @ rhs6).tolist()
 

@@ -73,6 +73,7 @@ def build_bodies(scene: Scene):
                 n_points=b.n_points,
                 rho=scene.environment.rho,
                 gravity=scene.environment.g,
+                inertia_form=b.inertia_form,
             )
         except ValueError as exc:  # the buoy library names its own parameter
             raise SceneError(f"bodies[{i}]", str(exc)) from None

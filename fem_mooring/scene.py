@@ -18,6 +18,8 @@ from typing import Any
 import numpy as np
 import tomllib
 
+from buoy.inertia import INERTIA_FORMS
+
 from .ends import circle_motion, fixed_motion
 from .errors import SceneError
 from .fluid import Fluid
@@ -122,6 +124,10 @@ class BodySpec:
         attachment_position: initial guess of attachment point 0, buoy upright [m].
         initial_velocity: v(0) of the centre of mass, inertial [m/s] (decay test).
         keep_attachment_at_rest: choose ω(0) so that attachment 0 starts at rest (§5.1).
+        inertia_form: velocity-dependent inertial terms of the body: ``kirchhoff`` (default;
+            Kirchhoff's equations with the added mass), ``paper`` (Eq. 7 as printed,
+            frame-inconsistent, for comparison with the paper) or ``moordyn`` (MoorDyn v2's
+            form, for controlled peer comparisons); see docs/buoy.md.
     """
 
     name: str
@@ -132,6 +138,7 @@ class BodySpec:
     attachment_position: tuple[float, float, float]
     initial_velocity: tuple[float, float, float] = (0.0, 0.0, 0.0)
     keep_attachment_at_rest: bool = False
+    inertia_form: str = "kirchhoff"
 
 
 @dataclass(frozen=True)
@@ -615,6 +622,7 @@ def _body(d: Any, i: int) -> BodySpec:
             "attachment_position",
             "initial_velocity",
             "keep_attachment_at_rest",
+            "inertia_form",
             *SCALES,
         },
     )
@@ -636,6 +644,7 @@ def _body(d: Any, i: int) -> BodySpec:
         attachment_position=_vec3(d, "attachment_position", path),
         initial_velocity=v0,
         keep_attachment_at_rest=keep,
+        inertia_form=_str(d, "inertia_form", path, INERTIA_FORMS, default="kirchhoff"),
     )
 
 
