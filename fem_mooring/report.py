@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .analysis import fourier, peak_periods, phase_x, pitch_angle, spectrum, tension_range
+from .analysis import fourier, phase_x, pitch_angle, refined_peak_periods, tension_range
 from .analysis import window as cycle_window
 
 
@@ -72,8 +72,9 @@ def leg_summary(scene, rec) -> dict:
         k, which = next(iter(a.points.values()))
         T = np.asarray(rec.tension[k])[:, which]
         if t[-1] >= a.window[1] - 1e-9:
-            per, amp = spectrum(t, T - T[0], *a.window)
-            out["decay_peak_periods"] = peak_periods(per, amp, n=2)
+            peaks = refined_peak_periods(t, T - T[0], *a.window, n=2)
+            out["decay_peak_periods"] = [p for p, _ in peaks]
+            out["decay_peak_uncertainty_s"] = [u for _, u in peaks]
     return out
 
 

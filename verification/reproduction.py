@@ -96,7 +96,7 @@ def decay_figure(out: Path) -> dict:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from fem_mooring.analysis import peak_periods, spectrum
+    from fem_mooring.analysis import refined_peak_periods, spectrum
 
     peaks = {}
     fig, axes = plt.subplots(1, 3, figsize=(13, 3.8), sharey=True)
@@ -113,7 +113,9 @@ def decay_figure(out: Path) -> dict:
             per, amp = spectrum(t, T - T[0], 25.0, 100.0)
             sel = (per > 1.0) & (per < 10.0)
             ax.plot(per[sel], amp[sel] / 1e3, label=f"C_M2 × {sc}")
-            peaks[f"{b}_cm2x{sc}"] = peak_periods(per, amp, n=2, lo=1.0, hi=10.0)
+            refined = refined_peak_periods(t, T - T[0], 25.0, 100.0, n=2, lo=1.0, hi=10.0)
+            peaks[f"{b}_cm2x{sc}"] = [p for p, _ in refined]
+            peaks[f"err_{b}_cm2x{sc}"] = [u for _, u in refined]
             band = (per > 1.8) & (per < 2.6)
             peaks[f"amp22_{b}_cm2x{sc}"] = float(amp[band].max())
         ax.set(title=f"{b}: spectrum of τ_B, t ∈ [25, 100] s", xlabel="period [s]")
