@@ -138,3 +138,19 @@ def test_resolution_guard_modes(tmp_path):
     assert front_mode(True) == "stop" and front_mode(False) == "off"
     with pytest.raises(ValueError):
         front_mode("maybe")
+
+
+@pytest.mark.parametrize("form", ["kirchhoff", "paper", "moordyn"])
+def test_inertia_form_reaches_the_body(form):
+    from fem_mooring.runner import build_bodies
+
+    sc = load(CASES / "leg_D0_cyclic.toml", [f"bodies.0.inertia_form={form!r}"])
+    (body,) = build_bodies(sc)
+    assert body.inertia_form == form
+    assert load(CASES / "leg_D0_cyclic.toml").bodies[0].inertia_form == "kirchhoff"
+
+
+def test_bad_inertia_form_names_its_field():
+    with pytest.raises(SceneError) as err:
+        load(CASES / "leg_D0_cyclic.toml", ["bodies.0.inertia_form='euler'"])
+    assert err.value.field == "bodies[0].inertia_form" and "kirchhoff" in str(err.value)
