@@ -121,6 +121,9 @@ def _parser() -> argparse.ArgumentParser:
     t.add_argument("--quick", action="store_true")
     t.add_argument("--json", type=Path, default=None)
     t.add_argument("--resume", action="store_true", help="run only the configurations --json lacks")
+    from .cli_identify import add_parsers
+
+    add_parsers(sub)  # identify, compare (paper §6.3)
     return p
 
 
@@ -169,6 +172,10 @@ def main(argv: list[str] | None = None) -> int:
             return _verify(args)
         if args.cmd == "bench":
             return _bench(args)
+        if args.cmd in ("identify", "compare"):
+            from .cli_identify import run
+
+            return run(args)
     except SceneError as exc:
         print(f"fem-mooring: error: {exc}", file=sys.stderr)
         return 2

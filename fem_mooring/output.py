@@ -56,6 +56,8 @@ class Recorder:
         self.nc = self.system.size
         self.n_bodies = len(getattr(system, "bodies", []))
         self.body_states: list[list[np.ndarray]] = [[] for _ in range(self.n_bodies)]
+        #: per body, (n_att, 3) forces of the lines on its attachment points [N], inertial
+        self.body_forces: list[list[np.ndarray]] = [[] for _ in range(self.n_bodies)]
         self.times: list[float] = []
         n = len(self.system.lines)
         self.tension = [[] for _ in range(n)]
@@ -82,6 +84,7 @@ class Recorder:
                 out[f"{name}/{k}"] = np.asarray(data[:n], float)
         for i in range(self.n_bodies):
             out[f"body/{i}"] = np.asarray(self.body_states[i][:n], float)
+            out[f"body_force/{i}"] = np.asarray(self.body_forces[i][:n], float)
         return out
 
     def restore(self, arrays: dict[str, np.ndarray]) -> None:
@@ -106,12 +109,18 @@ class Recorder:
             self.strain[k] = list(arrays[f"strain/{k}"])
         for i in range(self.n_bodies):
             self.body_states[i] = list(arrays[f"body/{i}"])
+            nan = np.full((n, self.dynamic.bodies[i].n_attachments, 3), np.nan)
+            self.body_forces[i] = list(arrays.get(f"body_force/{i}", nan))  # older checkpoints
 
     def __call__(self, t: float, x: np.ndarray) -> None:
         s = self.system
         bodies = [
             np.array(x[self.nc + 13 * i : self.nc + 13 * (i + 1)]) for i in range(self.n_bodies)
         ]
+        forces = []
+        if self.n_bodies and all(np.all(np.isfinite(b)) for b in bodies):
+            self.dynamic.set_end_data(x)  # the end forces the bodies receive at (t, x)
+            forces = self.dynamic.end_forces(x[: self.nc])
         x = x[: self.nc]
         rows = []
         for k in range(len(s.lines)):
@@ -127,6 +136,8 @@ class Recorder:
         # append only once everything is computed: an interrupt leaves at most a ragged end
         for i, b in enumerate(bodies):
             self.body_states[i].append(b)
+            nan = np.full((self.dynamic.bodies[i].n_attachments, 3), np.nan)
+            self.body_forces[i].append(np.array(forces[i]) if forces else nan)
         for k, (T, r, v, e) in enumerate(rows):
             self.tension[k].append(T)
             self.positions[k].append(r)
@@ -138,6 +149,7 @@ class Recorder:
         return [
             self.times,
             *self.body_states,
+            *self.body_forces,
             *self.tension,
             *self.positions,
             *self.velocities,
@@ -192,8 +204,21 @@ def write_h5(path: Path, rec: Recorder, scene_text: str, meta: dict) -> None:
                 d.attrs["layout"] = (
                     "O_X [m] (3), quaternion b (4), v^b [m/s] (3), omega^b [rad/s] (3)"
                 )
+                fd = np.asarray(rec.body_forces[i]).reshape(len(st), -1, 3)
+                d = g.create_dataset("attachment_forces", data=fd, compression="gzip")
+                d.attrs["units"] = "N"
+                d.attrs["layout"] = "force of the lines on each attachment point, inertial"
+                _body_attrs(g, rec.dynamic.bodies[i])
 
     _atomic(path, write, sync=True)
+
+
+def _body_attrs(group, body) -> None:
+    """The body's description for the inverse model (``buoy.identify.BuoyDescription``)."""
+    from buoy.identify import body_attrs
+
+    for k, v in body_attrs(body).items():
+        group.attrs[k] = v
 
 
 def write_json(path: Path, data: dict, sync: bool = False) -> None:

@@ -1,0 +1,216 @@
+"""The ``identify`` and ``compare`` verbs of ``fem-mooring`` (paper §6.3, Tables 3-4).
+
+    fem-mooring identify RESULTS... --model quad|ind [--window T0..T1 | --cycles N]
+                         [--period T_p] [--method savgol|spectral] [--inertia-form FORM]
+                         [--buoy D0 --attachment X,Y,Z ...] [--json OUT]
+    fem-mooring compare A B [--quantities eta_x,theta,tau_B,tau_C] [--cycles N]
+                        [--period T_p] [--json OUT]
+
+RESULTS, A, B: ``results.h5`` files, run directories or CSV files (docs/output.md). A
+coefficient that the data cannot give, a window without a full cycle or too few samples
+per period exit with code 2 and one line naming the cause.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .errors import SceneError
+
+QUANTITIES = "eta_x,theta,tau_B,tau_C"
+
+
+def add_parsers(sub) -> None:
+    """Register ``identify`` and ``compare`` on the ``fem-mooring`` subparsers."""
+    from pathlib import Path
+
+    i = sub.add_parser("identify", help="fit C_M1, C_M2, C_D1, C_D2 to runs (paper Eq. 36)")
+    i.add_argument("results", nargs="+", type=Path, metavar="RESULTS")
+    i.add_argument("--model", choices=("quad", "ind"), default="quad")
+    i.add_argument("--window", default=None, metavar="T0..T1", help="fit window [s]")
+    i.add_argument("--cycles", type=float, default=5, help="else the last N periods")
+    i.add_argument("--inertia-form", default="kirchhoff", choices=("kirchhoff", "paper"))
+    i.add_argument("--method", default="savgol", choices=("savgol", "spectral"))
+    _record_options(i)
+    i.add_argument("--json", type=Path, default=None)
+    c = sub.add_parser("compare", help="ε and Ψ of B against A (paper Eqs. 37-38)")
+    c.add_argument("a", type=Path, metavar="A", help="the reference")
+    c.add_argument("b", type=Path, metavar="B")
+    c.add_argument("--quantities", default=QUANTITIES)
+    c.add_argument("--cycles", type=int, default=5, help="compare the last N periods")
+    _record_options(c)
+    c.add_argument("--json", type=Path, default=None)
+
+
+def _record_options(p) -> None:
+    p.add_argument("--period", type=float, default=None, help="T_p [s] (default: the scene's)")
+    p.add_argument("--buoy", default=None, choices=("D0", "D1", "D2"), help="buoy of a CSV")
+    p.add_argument(
+        "--attachment",
+        action="append",
+        default=[],
+        metavar="X,Y,Z",
+        help="attachment point of a CSV's F<i>, body frame [m]",
+    )
+    p.add_argument("--rho", type=float, default=1025.0, help="CSV: water density [kg/m^3]")
+    p.add_argument("--gravity", type=float, default=9.81, help="CSV: gravity [m/s^2]")
+
+
+def run(args) -> int:
+    """Run the verb in ``args.cmd``; returns the exit code (errors raise ValueError)."""
+    return _identify(args) if args.cmd == "identify" else _compare(args)
+
+
+def _read(path, args):
+    from .timeseries import read
+
+    pts = []
+    for a in args.attachment:
+        try:
+            pts.append(tuple(float(v) for v in a.split(",")))
+        except ValueError:
+            raise SceneError("--attachment", f"expected X,Y,Z [m], got {a!r}") from None
+        if len(pts[-1]) != 3:
+            raise SceneError("--attachment", f"expected X,Y,Z [m], got {a!r}")
+    rec = read(
+        path,
+        period=args.period,
+        buoy=args.buoy,
+        attachments=pts or None,
+        rho=args.rho,
+        gravity=args.gravity,
+    )
+    if rec.period is None:
+        raise SceneError("--period", f"{path}: give the excitation period T_p [s]")
+    return rec
+
+
+def _window(text):
+    if text is None:
+        return None
+    try:
+        t0, t1 = (float(v) for v in text.split(".."))
+    except ValueError:
+        raise SceneError("--window", f"expected T0..T1 [s], got {text!r}") from None
+    if not t1 > t0:
+        raise SceneError("--window", f"expected T0 < T1, got {text!r}")
+    return t0, t1
+
+
+def _identify(args) -> int:
+    from buoy.identify import COEFFICIENTS, IdentificationError, identify
+
+    window = _window(args.window)
+    runs = []
+    for path in args.results:
+        rec = _read(path, args)
+        if rec.series is None:
+            raise SceneError(
+                str(path),
+                "no body history with attachment forces to identify "
+                "(results.h5: /bodies/<name>/attachment_forces; CSV: F0_x [N]... "
+                "and --buoy)",
+            )
+        try:
+            fit = identify(
+                rec.series,
+                rec.buoy,
+                rec.period,
+                model=args.model,
+                window=window,
+                cycles=args.cycles,
+                inertia_form=args.inertia_form,
+                method=args.method,
+            )
+        except IdentificationError as exc:
+            raise IdentificationError(f"{path}: {exc}") from None
+        runs.append(
+            {
+                "source": str(path),
+                "label": rec.label or rec.buoy.name,
+                "period": rec.period,
+                "truth": rec.truth,
+                **fit.as_dict(),
+            }
+        )
+        print(_run_line(runs[-1], COEFFICIENTS), flush=True)
+    table = _table3(runs, args.model, COEFFICIENTS)
+    print(_format_table3(table, COEFFICIENTS))
+    if args.json:
+        from .output import write_json
+
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        write_json(args.json, {"model": args.model, "runs": runs, "table": table})
+    return 0
+
+
+def _run_line(r: dict, names) -> str:
+    cells = "  ".join(f"{n} {r['coefficients'][n]:.4f} ± {r['std_error'][n]:.1g}" for n in names)
+    return (
+        f"{r['source']}: T_p = {r['period']:g} s, window {r['window'][0]:g}..{r['window'][1]:g}"
+        f" s ({r['n_samples']} samples): {cells}; cond {r['condition_number']:.3g}, "
+        f"|r|/|b| {r['relative_residual']:.3g}"
+    )
+
+
+def _table3(runs: list, model: str, names) -> list:
+    """Mean and standard deviation (ddof = 1) over the runs, per buoy (Table 3's rows)."""
+    rows = []
+    for label in dict.fromkeys(r["label"] for r in runs):
+        sel = [r for r in runs if r["label"] == label]
+        vals = np.array([[r["coefficients"][n] for n in names] for r in sel])
+        std = vals.std(axis=0, ddof=1) if len(sel) > 1 else np.full(len(names), math.nan)
+        base = label.split("^")[0]
+        rows.append(
+            {
+                "model": f"{base}^{model}",
+                "runs": len(sel),
+                "mean": dict(zip(names, vals.mean(axis=0).tolist())),
+                "std": dict(zip(names, std.tolist())),
+                "periods": [r["period"] for r in sel],
+            }
+        )
+    return rows
+
+
+def _format_table3(rows: list, names) -> str:
+    head = "Model      runs " + "".join(f"{n + ' x̄':>9s} {'σ':>6s}" for n in names)
+    out = [head]
+    for r in rows:
+        cells = "".join(
+            f"{r['mean'][n]:9.3f} "
+            + ("     -" if math.isnan(r["std"][n]) else f"{r['std'][n]:6.3f}")
+            for n in names
+        )
+        out.append(f"{r['model']:<10s} {r['runs']:4d} {cells}")
+    return "\n".join(out)
+
+
+def _compare(args) -> int:
+    from .comparison import compare
+
+    a, b = _read(args.a, args), _read(args.b, args)
+    qs = [q for q in args.quantities.split(",") if q]
+    if not qs:
+        raise SceneError("--quantities", "give at least one quantity, e.g. eta_x,theta")
+    if args.period is None and b.period != a.period:
+        raise SceneError("--period", f"the records have T_p = {a.period:g} and {b.period:g} s")
+    res = compare(a.time, a.signals, b.time, b.signals, qs, a.period, args.cycles)
+    head = "".join(f"{q:>16s}" for q in qs)
+    sub = "".join(f"{'ε':>8s}{'Ψ':>8s}" for _ in qs)
+    vals = "".join(f"{res[q]['epsilon']:8.3f}{res[q]['psi_deg']:8.1f}" for q in qs)
+    print(
+        f"{args.b} against {args.a}: T_p = {a.period:g} s, last {args.cycles} cycle(s) "
+        f"{res['window'][0]:g}..{res['window'][1]:g} s; Ψ [deg], Ψ > 0: B leads"
+    )
+    print(f"{head}{'Ē':>8s}\n{sub}\n{vals}{res['mean_epsilon']:8.3f}")
+    if args.json:
+        from .output import write_json
+
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        write_json(
+            args.json, {"reference": str(args.a), "other": str(args.b), "period": a.period, **res}
+        )
+    return 0
