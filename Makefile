@@ -27,6 +27,7 @@ verify: setup
 	$(PY) -m fem_mooring verify mms --temporal --json $(OUT)/mms.json
 	$(PY) -m fem_mooring verify extremes --json $(OUT)/extremes.json --markdown $(OUT)/extremes.md
 	$(PY) verification/fig11_drag.py --out $(OUT)/fig11_drag.png
+	$(PY) -m verification.identify_study --json $(OUT)/identify_study.json
 
 bench: setup
 	$(PY) -m fem_mooring bench cable --json $(OUT)/bench_cable.json

@@ -28,6 +28,14 @@ v x p_a]`` with ``[p_a; h_a] = E [v; w]``; they are linear in M_a, so they belon
 added-mass columns, not to F*. ``inertia_form="paper"`` drops them (Eq. 31 as printed, the
 forward model of Eq. 7), for comparison with the paper's numbers. Surge (i force), heave
 (k force) and pitch (j moment) are the rows of Eq. 32 (``dofs=(0, 2, 4)``).
+
+Written this way, the printed Eqs. 33-35 are corrected where they disagree with Eqs. 10-13
+and 19-20 (docs/buoy.md, errata table): b_2 subtracts the shear drag
+``1/2 rho D h C_D3 |v*_k| v*_k`` (printed ``+ C_D3 D h``); the drag columns carry
+``+1/2 rho D Q`` (the printed factor ``-rho`` belongs to the added-mass columns only); the
+pitch row's added mass is ``rho V (h^2/12 + delta^2) alpha_j`` (printed ``V alpha_i``); and in
+Ã the pitch drag moment ``1/2 rho D Q~(2)_j`` is in the C_D1 column (printed in the C_M2
+column).
 """
 
 from __future__ import annotations

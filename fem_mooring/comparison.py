@@ -1,6 +1,6 @@
 """Phase-compensated comparison of two time series (paper §6.3, Eqs. 37-38, Table 4).
 
-Over a window of whole periods T_p at the end of both records (the later record is
+Over a window of whole periods T_p at the end of both records (the other record is
 linearly interpolated onto the reference's samples when the grids differ), with ``r`` the
 reference signal and ``x`` the other, both taken relative to the reference's window mean:
 
@@ -8,9 +8,10 @@ reference signal and ``x`` the other, both taken relative to the reference's win
   ``c(tau) = sum_t x(t - tau) r(t)`` (each signal's own mean removed), searched over
   ``|tau| <= T_p / 2``, first on the samples and then refined below one sample by
   maximising the trigonometric interpolant of c (band-limited, exact for a shift of a
-  periodic band-limited signal); ``Psi = 360 tau / T_p``. Ψ > 0: x leads the reference.
+  periodic band-limited signal; Newton's method on c' = 0); ``Psi = 360 tau / T_p``.
+  Ψ > 0: x leads the reference.
 * ε (Eq. 37): ``sum |y - r| / sum |r|`` with ``y(t) = x(t - Psi T_p / 360)`` (Eq. 38), y
-  obtained by the same trigonometric interpolation (the window is one period of a periodic
+  obtained by the same trigonometric interpolation (the window holds whole periods of a periodic
   signal; the shift is exact for band-limited x).
 """
 
@@ -19,27 +20,30 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.optimize import minimize_scalar
 
 from buoy.signal import uniform_step
 
 
 def _correlation(x: np.ndarray, r: np.ndarray):
-    """c(tau) for a lag tau in samples (continuous), from the FFTs of x and r."""
+    """c(tau), c'(tau), c''(tau) for a lag tau in samples (continuous), from the FFTs."""
     n = len(x)
     prod = np.fft.fft(x) * np.conj(np.fft.fft(r)) / n
     k = np.fft.fftfreq(n) * n
     if n % 2 == 0:
         prod[n // 2] = prod[n // 2].real  # the Nyquist term as a cosine
+    wk = -2j * np.pi * k / n
 
-    def c(tau: float) -> float:
-        return float(np.real(np.sum(prod * np.exp(-2j * np.pi * k * tau / n))))
+    def c(tau: float, d: int = 0) -> float:
+        return float(np.real(np.sum(prod * wk**d * np.exp(wk * tau))))
 
     return c
 
 
 def shift(x: np.ndarray, tau: float) -> np.ndarray:
-    """``x(t - tau dt)`` of a periodic sampled signal, by trigonometric interpolation."""
+    """``x(t - tau dt)`` of a periodic sampled signal: ``np.roll`` for an integer tau, else
+    trigonometric interpolation."""
+    if tau == round(tau):
+        return np.roll(np.asarray(x, float), int(round(tau)))
     n = len(x)
     k = np.fft.fftfreq(n) * n
     spec = np.fft.fft(x) * np.exp(-2j * np.pi * k * tau / n)
@@ -49,20 +53,31 @@ def shift(x: np.ndarray, tau: float) -> np.ndarray:
 
 
 def lag(x: np.ndarray, r: np.ndarray, samples_per_period: float, refine: bool = True) -> float:
-    """The lag tau [samples] that maximises ``sum x(t - tau) r(t)`` (module docstring)."""
+    """The lag tau [samples] that maximises ``sum x(t - tau) r(t)`` (module docstring).
+
+    The best integer lag over ``|tau| <= T_p / 2`` is refined by Newton's method on c'(tau)
+    = 0 within one sample of it; a refined lag within 1e-9 samples of an integer is that
+    integer (``refine=False``: the integer lag, i.e. to one sample).
+    """
     x = np.asarray(x, float) - np.mean(x)
     r = np.asarray(r, float) - np.mean(r)
     c = _correlation(x, r)
     half = int(math.floor(samples_per_period / 2))
     taus = np.arange(-half, half + 1)
-    vals = np.array([c(float(m)) for m in taus])
-    m0 = float(taus[int(np.argmax(vals))])
+    m0 = float(taus[int(np.argmax([c(float(m)) for m in taus]))])
     if not refine:
         return m0
-    res = minimize_scalar(
-        lambda s: -c(s), bounds=(m0 - 1.0, m0 + 1.0), method="bounded", options={"xatol": 1e-6}
-    )
-    return float(res.x) if -res.fun >= c(m0) else m0
+    tau = m0
+    for _ in range(30):
+        d2 = c(tau, 2)
+        if not d2 < 0:  # not at a maximum: bisect towards the larger neighbour
+            tau = m0 + 0.5 * np.sign(c(m0 + 0.5) - c(m0 - 0.5))
+            continue
+        step = -c(tau, 1) / d2
+        tau = min(max(tau + step, m0 - 1.0), m0 + 1.0)
+        if abs(step) < 1e-12:
+            break
+    return float(round(tau)) if abs(tau - round(tau)) < 1e-9 else float(tau)
 
 
 def compare_signals(x: np.ndarray, r: np.ndarray, dt: float, period: float) -> dict:
@@ -91,13 +106,13 @@ def common_window(t_ref: np.ndarray, t_other: np.ndarray, period: float, cycles:
     dt = uniform_step(t_ref)
     t1 = min(float(t_ref[-1]), float(t_other[-1]))
     t0 = t1 - cycles * period
-    if t0 < max(float(t_ref[0]), float(t_other[0])) - 1e-9:
+    if t0 < max(float(t_ref[0]), float(t_other[0])) - 1e-6 * dt:
         raise ValueError(
             f"the records share {t1 - max(t_ref[0], t_other[0]):.4g} s, less than "
             f"{cycles} cycle(s) of T_p = {period:g} s"
         )
     n = int(round(cycles * period / dt))
-    i1 = int(np.searchsorted(t_ref, t1 + 1e-9 * dt, side="right"))  # samples up to t1
+    i1 = int(np.searchsorted(t_ref, t1 - 1e-6 * dt, side="left"))  # samples before t1
     mask = np.zeros(len(t_ref), bool)
     mask[max(i1 - n, 0) : i1] = True
     return mask

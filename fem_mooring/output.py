@@ -208,16 +208,16 @@ def write_h5(path: Path, rec: Recorder, scene_text: str, meta: dict) -> None:
                 d = g.create_dataset("attachment_forces", data=fd, compression="gzip")
                 d.attrs["units"] = "N"
                 d.attrs["layout"] = "force of the lines on each attachment point, inertial"
-                _body_attrs(g, rec.dynamic.bodies[i])
+                _body_attrs(g, rec.dynamic.bodies[i], name)
 
     _atomic(path, write, sync=True)
 
 
-def _body_attrs(group, body) -> None:
+def _body_attrs(group, body, name: str) -> None:
     """The body's description for the inverse model (``buoy.identify.BuoyDescription``)."""
     from buoy.identify import body_attrs
 
-    for k, v in body_attrs(body).items():
+    for k, v in body_attrs(body, name).items():
         group.attrs[k] = v
 
 
