@@ -315,6 +315,12 @@ def identify(
         window = last_cycles(t, period, max(cycles, 1))
     mask = window_mask(t, window, period)
     vel = np.hstack((series.velocity, series.omega))
+    bad = ~np.all(np.isfinite(series.states()), axis=1)
+    bad |= ~np.all(np.isfinite(series.forces.reshape(len(t), -1)), axis=1)
+    if np.any(bad & mask):
+        raise IdentificationError(
+            f"non-finite state or force in the window (first at t = {t[bad & mask][0]:g} s)"
+        )
     if method == "spectral":
         n, dt = int(mask.sum()), uniform_step(t)
         if _whole(n - 1, dt, period) and not _whole(n, dt, period):

@@ -13,8 +13,6 @@ per period exit with code 2 and one line naming the cause.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from .errors import SceneError
@@ -156,22 +154,34 @@ def _run_line(r: dict, names) -> str:
 
 
 def _table3(runs: list, model: str, names) -> list:
-    """Mean and standard deviation (ddof = 1) over the runs, per buoy (Table 3's rows)."""
+    """Mean and standard deviation (ddof = 1; None for one run) over the runs, per buoy
+    (Table 3's rows); for a named buoy also its DNV coefficients, the scale factors
+    mean / DNV and the ``--set`` overrides of a run with the mean coefficients."""
+    import buoy
+
     rows = []
     for label in dict.fromkeys(r["label"] for r in runs):
         sel = [r for r in runs if r["label"] == label]
         vals = np.array([[r["coefficients"][n] for n in names] for r in sel])
-        std = vals.std(axis=0, ddof=1) if len(sel) > 1 else np.full(len(names), math.nan)
+        std = vals.std(axis=0, ddof=1).tolist() if len(sel) > 1 else [None] * len(names)
         base = label.split("^")[0]
-        rows.append(
-            {
-                "model": f"{base}^{model}",
-                "runs": len(sel),
-                "mean": dict(zip(names, vals.mean(axis=0).tolist())),
-                "std": dict(zip(names, std.tolist())),
-                "periods": [r["period"] for r in sel],
-            }
-        )
+        mean = dict(zip(names, vals.mean(axis=0).tolist()))
+        row = {
+            "model": f"{base}^{model}",
+            "runs": len(sel),
+            "mean": mean,
+            "std": dict(zip(names, std)),
+            "periods": [r["period"] for r in sel],
+        }
+        if base in buoy.NAMED_BUOYS:
+            cyl = buoy.NAMED_BUOYS[base]
+            dnv = {n: getattr(cyl, n.lower()) for n in names}
+            row["dnv"] = dnv
+            row["scales"] = {n: mean[n] / dnv[n] for n in names}
+            row["set"] = [
+                f"bodies.0.scale_{n.lower().replace('_', '')}={mean[n] / dnv[n]:.4f}" for n in names
+            ]
+        rows.append(row)
     return rows
 
 
@@ -179,12 +189,13 @@ def _format_table3(rows: list, names) -> str:
     head = "Model      runs " + "".join(f"{n + ' x̄':>9s} {'σ':>6s}" for n in names)
     out = [head]
     for r in rows:
-        cells = "".join(
-            f"{r['mean'][n]:9.3f} "
-            + ("     -" if math.isnan(r["std"][n]) else f"{r['std'][n]:6.3f}")
-            for n in names
-        )
+        std = ["     -" if r["std"][n] is None else f"{r['std'][n]:6.3f}" for n in names]
+        cells = "".join(f"{r['mean'][n]:9.3f} {s}" for n, s in zip(names, std))
         out.append(f"{r['model']:<10s} {r['runs']:4d} {cells}")
+        if "dnv" in r:
+            dnv = "".join(f"{r['dnv'][n]:9.3f}      -" for n in names)
+            out.append(f"{r['model'].split('^')[0] + '^DNV':<10s} {'':4s} {dnv}")
+            out.append("  a run with the mean: --set " + " --set ".join(r["set"]))
     return "\n".join(out)
 
 

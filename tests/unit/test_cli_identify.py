@@ -45,7 +45,8 @@ def test_identify_csv_table_and_json(csv_path, tmp_path, capsys):
     args = ["identify", str(csv_path), str(csv_path), "--buoy", "D0", "--period", "5"]
     assert main([*args, "--cycles", "3", "--json", str(out)]) == 0
     text = capsys.readouterr().out
-    assert "C_M1 x̄" in text and "D0^quad" in text
+    assert "C_M1 x̄" in text and "D0^quad" in text and "D0^DNV" in text
+    assert "--set bodies.0.scale_cm1=1.2000 " in text  # the mean / DNV of C_M1
     data = json.loads(out.read_text())
     truth = true_coefficients(CYL)
     row = data["table"][0]

@@ -201,3 +201,12 @@ def test_window_without_a_full_cycle(history):
 
 def test_coefficient_names():
     assert COEFFICIENTS == ("C_M1", "C_M2", "C_D1", "C_D2")
+
+
+def test_non_finite_samples_in_the_window(history):
+    tp, series, desc = history
+    bad = series.select(np.ones(len(series.time), bool))
+    bad.forces = bad.forces.copy()
+    bad.forces[-5, 0, 2] = np.nan
+    with pytest.raises(IdentificationError, match="non-finite state or force"):
+        identify(bad, desc, tp, cycles=CYCLES)
