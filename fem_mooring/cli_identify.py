@@ -1,6 +1,7 @@
 """The ``identify`` and ``compare`` verbs of ``fem-mooring`` (paper §6.3, Tables 3-4).
 
     fem-mooring identify RESULTS... --model quad|ind [--window T0..T1 | --cycles N]
+                         [--periods 4..10]
                          [--period T_p] [--method savgol|spectral] [--inertia-form FORM]
                          [--buoy D0 --attachment X,Y,Z ...] [--json OUT]
     fem-mooring compare A B [--quantities eta_x,theta,tau_B,tau_C] [--cycles N]
@@ -29,6 +30,9 @@ def add_parsers(sub) -> None:
     i.add_argument("--model", choices=("quad", "ind"), default="quad")
     i.add_argument("--window", default=None, metavar="T0..T1", help="fit window [s]")
     i.add_argument("--cycles", type=float, default=5, help="else the last N periods")
+    i.add_argument(
+        "--periods", default=None, metavar="P0..P1", help="only runs with T_p in [P0, P1] [s]"
+    )
     i.add_argument("--inertia-form", default="kirchhoff", choices=("kirchhoff", "paper"))
     i.add_argument("--method", default="savgol", choices=("savgol", "spectral"))
     _record_options(i)
@@ -85,15 +89,15 @@ def _read(path, args):
     return rec
 
 
-def _window(text):
+def _window(text, option: str = "--window"):
     if text is None:
         return None
     try:
         t0, t1 = (float(v) for v in text.split(".."))
     except ValueError:
-        raise SceneError("--window", f"expected T0..T1 [s], got {text!r}") from None
-    if not t1 > t0:
-        raise SceneError("--window", f"expected T0 < T1, got {text!r}")
+        raise SceneError(option, f"expected T0..T1 [s], got {text!r}") from None
+    if not t1 >= t0 if option == "--periods" else not t1 > t0:
+        raise SceneError(option, f"expected T0 < T1, got {text!r}")
     return t0, t1
 
 
@@ -101,9 +105,13 @@ def _identify(args) -> int:
     from buoy.identify import COEFFICIENTS, IdentificationError, identify
 
     window = _window(args.window)
+    keep = _window(args.periods, "--periods") if args.periods else None
     runs = []
     for path in args.results:
         rec = _read(path, args)
+        if keep and not keep[0] - 1e-9 <= rec.period <= keep[1] + 1e-9:
+            print(f"{path}: skipped (T_p = {rec.period:g} s outside {args.periods} s)")
+            continue
         if rec.series is None:
             raise SceneError(
                 str(path),
@@ -134,6 +142,8 @@ def _identify(args) -> int:
             }
         )
         print(_run_line(runs[-1], COEFFICIENTS), flush=True)
+    if not runs:
+        raise SceneError("--periods", f"no run has T_p in {args.periods} s")
     table = _table3(runs, args.model, COEFFICIENTS)
     print(_format_table3(table, COEFFICIENTS))
     if args.json:

@@ -70,6 +70,7 @@ def test_identify_window_and_ind(csv_path, capsys):
         (["--window", "22..24"], "less than one full cycle"),
         (["--window", "24..22"], "--window"),
         ([], "--period"),
+        (["--periods", "6..10"], "no run has T_p in 6..10"),
     ],
 )
 def test_identify_bad_input_exits_2(csv_path, capsys, extra, message):
