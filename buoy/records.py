@@ -145,9 +145,11 @@ class BodySeries:
 
 def body_attrs(body: RigidBody, name: str = "") -> dict:
     """A forward body's description (``BuoyDescription.as_attrs``) and its coefficients
-    (``model``, ``inertia_form``, ``c_m1``, ``c_m2``, ``c_d1``, ``c_d2``), for result files.
+    (``model``, ``inertia_form``, ``still_water``, ``c_m1``, ``c_m2``, ``c_d1``, ``c_d2``),
+    for result files.
     Bodies without a cylinder drag model get ``model`` and ``inertia_form`` only."""
-    out = {"model": body.hydro.name, "inertia_form": body.inertia_form}
+    still = bool(getattr(body.fluid, "still", False))
+    out = {"model": body.hydro.name, "inertia_form": body.inertia_form, "still_water": still}
     if not hasattr(body.hydro, "diameter"):
         return out
     out.update(BuoyDescription.from_body(body, name).as_attrs())

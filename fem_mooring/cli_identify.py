@@ -119,6 +119,8 @@ def _identify(args) -> int:
                 "(results.h5: /bodies/<name>/attachment_forces; CSV: F0_x [N]... "
                 "and --buoy)",
             )
+        if not rec.still_water:
+            raise SceneError(str(path), "the inverse model is for still water (paper §6.3)")
         try:
             fit = identify(
                 rec.series,

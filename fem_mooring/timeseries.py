@@ -41,7 +41,7 @@ class Record:
         source: the file. time: (n,) [s]. series: the body history or None (no forces).
         buoy: the buoy or None. period: T_p [s] or None. signals: name -> (n,) array.
         truth: the coefficients the run used (results.h5), else empty. label: buoy name
-        and model of the run, for the tables.
+        and model of the run, for the tables. still_water: the body saw still water.
     """
 
     source: str
@@ -52,6 +52,7 @@ class Record:
     signals: dict = field(default_factory=dict)
     truth: dict = field(default_factory=dict)
     label: str = ""
+    still_water: bool = True
 
 
 def read(path: str | Path, **kw) -> Record:
@@ -113,6 +114,7 @@ def read_h5(path: Path, period: float | None = None, body: int = 0) -> Record:
         states = np.asarray(g["state"][()], float)
         rec.signals.update(_state_signals(states))
         rec.label = f"{sc.bodies[body].buoy}^{g.attrs.get('model', sc.bodies[body].model)}"
+        rec.still_water = bool(g.attrs.get("still_water", True))
         if "attachment_forces" in g and "diameter" in g.attrs:
             forces = np.asarray(g["attachment_forces"][()], float)
             rec.series = BodySeries.from_states(t, states, forces)
