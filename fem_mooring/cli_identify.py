@@ -33,7 +33,12 @@ def add_parsers(sub) -> None:
     i.add_argument(
         "--periods", default=None, metavar="P0..P1", help="only runs with T_p in [P0, P1] [s]"
     )
-    i.add_argument("--inertia-form", default="kirchhoff", choices=("kirchhoff", "paper"))
+    i.add_argument(
+        "--inertia-form",
+        default=None,
+        choices=("kirchhoff", "paper", "moordyn"),
+        help="the body's inertial terms (default: the run's, kirchhoff for a CSV)",
+    )
     i.add_argument("--method", default="savgol", choices=("savgol", "spectral"))
     _record_options(i)
     i.add_argument("--json", type=Path, default=None)
@@ -129,7 +134,7 @@ def _identify(args) -> int:
                 model=args.model,
                 window=window,
                 cycles=args.cycles,
-                inertia_form=args.inertia_form,
+                inertia_form=args.inertia_form or rec.inertia_form,
                 method=args.method,
             )
         except IdentificationError as exc:

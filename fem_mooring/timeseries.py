@@ -42,6 +42,7 @@ class Record:
         buoy: the buoy or None. period: T_p [s] or None. signals: name -> (n,) array.
         truth: the coefficients the run used (results.h5), else empty. label: buoy name
         and model of the run, for the tables. still_water: the body saw still water.
+        inertia_form: the body's inertial terms (``buoy.inertia``).
     """
 
     source: str
@@ -53,6 +54,7 @@ class Record:
     truth: dict = field(default_factory=dict)
     label: str = ""
     still_water: bool = True
+    inertia_form: str = "kirchhoff"
 
 
 def read(path: str | Path, **kw) -> Record:
@@ -115,6 +117,7 @@ def read_h5(path: Path, period: float | None = None, body: int = 0) -> Record:
         rec.signals.update(_state_signals(states))
         rec.label = f"{sc.bodies[body].buoy}^{g.attrs.get('model', sc.bodies[body].model)}"
         rec.still_water = bool(g.attrs.get("still_water", True))
+        rec.inertia_form = str(g.attrs.get("inertia_form", "kirchhoff"))
         if "attachment_forces" in g and "diameter" in g.attrs:
             forces = np.asarray(g["attachment_forces"][()], float)
             rec.series = BodySeries.from_states(t, states, forces)
