@@ -26,8 +26,12 @@ def add_parsers(sub) -> None:
     from pathlib import Path
 
     i = sub.add_parser("identify", help="fit C_M1, C_M2, C_D1, C_D2 to runs (paper Eq. 36)")
-    i.add_argument("results", nargs="+", type=Path, metavar="RESULTS")
-    i.add_argument("--model", choices=("quad", "ind"), default="quad")
+    i.add_argument(
+        "results", nargs="+", type=Path, metavar="RESULTS", help="results.h5, run dirs or CSV"
+    )
+    i.add_argument(
+        "--model", choices=("quad", "ind"), default="quad", help="drag model: matrix A or Ã"
+    )
     i.add_argument("--window", default=None, metavar="T0..T1", help="fit window [s]")
     i.add_argument("--cycles", type=float, default=5, help="else the last N periods")
     i.add_argument(
@@ -39,16 +43,18 @@ def add_parsers(sub) -> None:
         choices=("kirchhoff", "paper", "moordyn"),
         help="the body's inertial terms (default: the run's, kirchhoff for a CSV)",
     )
-    i.add_argument("--method", default="savgol", choices=("savgol", "spectral"))
+    i.add_argument(
+        "--method", default="savgol", choices=("savgol", "spectral"), help="accelerations"
+    )
     _record_options(i)
-    i.add_argument("--json", type=Path, default=None)
+    i.add_argument("--json", type=Path, default=None, help="write the fits and the table")
     c = sub.add_parser("compare", help="ε and Ψ of B against A (paper Eqs. 37-38)")
     c.add_argument("a", type=Path, metavar="A", help="the reference")
     c.add_argument("b", type=Path, metavar="B")
     c.add_argument("--quantities", default=QUANTITIES)
     c.add_argument("--cycles", type=int, default=5, help="compare the last N periods")
     _record_options(c)
-    c.add_argument("--json", type=Path, default=None)
+    c.add_argument("--json", type=Path, default=None, help="write ε, Ψ per quantity")
 
 
 def _record_options(p) -> None:
