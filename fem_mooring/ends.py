@@ -21,6 +21,8 @@ from collections.abc import Callable
 
 import numpy as np
 
+from .motions import Circle
+
 MotionFn = Callable[[float], tuple[np.ndarray, np.ndarray]]
 
 
@@ -108,38 +110,17 @@ def circle_motion(
     phase: float = 0.0,
     direction=(1.0, 0.0, 0.0),
 ) -> MotionFn:
-    """Fairlead on a circle in the x–z plane about ``center`` (paper §4.2).
+    """Fairlead on a circle in a vertical plane about ``center`` (paper §4.2).
 
-    r(t) = c + ρ(t) a (cos(ωt + φ) ê + sin(ωt + φ) ẑ): a circle about the mean position c
-    in the vertical plane through the horizontal unit vector ê (default x̂: the x–z plane),
-    with the cosine amplitude ramp ρ(t) = ½(1 − cos(π t / t_r)) for t < t_r =
-    ramp_periods·period and ρ = 1 after.  ρ(0) = ρ'(0) = 0: the end starts at c, at rest.
+    r(t) = c + ρ(t) a (cos(ωt + φ) ê + sin(ωt + φ) ẑ) with the cosine amplitude ramp ρ over
+    ramp_periods·period: :class:`fem_mooring.motions.Circle`.
 
     Args:
         center: mean position [m].  amplitude: a [m].  period: T_p [s].
         ramp_periods: ramp length in periods.  phase: φ [rad].
         direction: horizontal direction ê of the circle's plane.
     """
-    c = np.asarray(center, dtype=float)
-    eh = np.asarray(direction, dtype=float)
-    eh = eh / np.linalg.norm(eh)
-    ez = np.array([0.0, 0.0, 1.0])
-    w = 2.0 * np.pi / period
-    tr = ramp_periods * period
-
-    def f(t: float):
-        if tr > 0 and t < tr:
-            rho = 0.5 * (1.0 - np.cos(np.pi * t / tr))
-            drho = 0.5 * np.pi / tr * np.sin(np.pi * t / tr)
-        else:
-            rho, drho = 1.0, 0.0
-        ph = w * t + phase
-        e = np.cos(ph) * eh + np.sin(ph) * ez
-        de = w * (-np.sin(ph) * eh + np.cos(ph) * ez)
-        return c + amplitude * rho * e, amplitude * (drho * e + rho * de)
-
-    f.period = float(period)
-    return f
+    return Circle(center, amplitude, period, ramp_periods, phase, direction)
 
 
 def fixed_motion(position) -> MotionFn:

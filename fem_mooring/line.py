@@ -54,6 +54,8 @@ class LineSpec:
         start: end at s = 0.  end: end at s = L.
         source: optional callable (system, line) -> UFL force density [N/m] added to the
             momentum equation (manufactured solutions).
+        initial: displacement and velocity profiles added to the state at t = 0
+            (:class:`fem_mooring.initial.InitialSpec`, ``[lines.initial]``), or None.
     """
 
     name: str
@@ -67,3 +69,4 @@ class LineSpec:
     start: EndSpec = field(default_factory=lambda: EndSpec("free"))
     end: EndSpec = field(default_factory=lambda: EndSpec("free"))
     source: Callable | None = None
+    initial: object | None = None

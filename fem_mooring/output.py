@@ -47,6 +47,8 @@ class Recorder:
 
     Attributes:
         times: output times [s].  tension: per line, (n_t, 2) end tensions [N] at s = 0, L.
+        tension_vector: per line, (n_t, 2, 3) end tension vectors T t [N] at s = 0, L
+            (:func:`end_tension_vector`).
         positions, velocities, strain: per line, nodal values at output times.
     """
 
@@ -59,6 +61,7 @@ class Recorder:
         self.times: list[float] = []
         n = len(self.system.lines)
         self.tension = [[] for _ in range(n)]
+        self.tension_vector = [[] for _ in range(n)]
         self.positions = [[] for _ in range(n)]
         self.velocities = [[] for _ in range(n)]
         self.strain = [[] for _ in range(n)]
@@ -68,13 +71,14 @@ class Recorder:
 
     def arrays(self, n: int | None = None) -> dict[str, np.ndarray]:
         """The first ``n`` samples (default all) of every series as arrays, keyed ``time``,
-        ``tension/<k>``, ``position/<k>``, ``velocity/<k>``, ``strain/<k>`` (line index k)
-        and ``body/<i>`` (body index i)."""
+        ``tension/<k>``, ``tension_vector/<k>``, ``position/<k>``, ``velocity/<k>``,
+        ``strain/<k>`` (line index k) and ``body/<i>`` (body index i)."""
         n = len(self.times) if n is None else n
         out = {"time": np.asarray(self.times[:n], float)}
         for k in range(len(self.system.lines)):
             for name, data in (
                 ("tension", self.tension[k]),
+                ("tension_vector", self.tension_vector[k]),
                 ("position", self.positions[k]),
                 ("velocity", self.velocities[k]),
                 ("strain", self.strain[k]),
@@ -101,6 +105,7 @@ class Recorder:
             if n and pos.shape[1:] != (n_nodes, 3):
                 raise ValueError(f"line {k}: records have {pos.shape[1]} nodes, not {n_nodes}")
             self.tension[k] = [list(r) for r in arrays[f"tension/{k}"]]
+            self.tension_vector[k] = list(arrays[f"tension_vector/{k}"])
             self.positions[k] = list(pos)
             self.velocities[k] = list(arrays[f"velocity/{k}"])
             self.strain[k] = list(arrays[f"strain/{k}"])
@@ -116,9 +121,11 @@ class Recorder:
         rows = []
         for k in range(len(s.lines)):
             vals = s.line_values(k, x)
+            T = [s.end_tension(k, 0, x), s.end_tension(k, 1, x)]
             rows.append(
                 (
-                    [s.end_tension(k, 0, x), s.end_tension(k, 1, x)],
+                    T,
+                    end_tension_vector(s, k, x, T),
                     vals[..., 0:3].reshape(-1, 3).copy(),
                     vals[..., 3:6].reshape(-1, 3).copy(),
                     s.strain(k, x).ravel().copy(),
@@ -127,8 +134,9 @@ class Recorder:
         # append only once everything is computed: an interrupt leaves at most a ragged end
         for i, b in enumerate(bodies):
             self.body_states[i].append(b)
-        for k, (T, r, v, e) in enumerate(rows):
+        for k, (T, tv, r, v, e) in enumerate(rows):
             self.tension[k].append(T)
+            self.tension_vector[k].append(tv)
             self.positions[k].append(r)
             self.velocities[k].append(v)
             self.strain[k].append(e)
@@ -139,6 +147,7 @@ class Recorder:
             self.times,
             *self.body_states,
             *self.tension,
+            *self.tension_vector,
             *self.positions,
             *self.velocities,
             *self.strain,
@@ -151,6 +160,33 @@ class Recorder:
         n = min(len(a) for a in series) if n is None else n
         for a in series:
             del a[n:]
+
+
+def end_tension_vector(system, k: int, x: np.ndarray, tension) -> np.ndarray:
+    """End tension vectors T t [N] of line k, shape (2, 3): rows s = 0 and s = L.
+
+    t = q/|q| is the unit tangent in the direction of increasing s at the end trace and T
+    the end tension magnitude (``tension``: the two values of ``system.end_tension``).  The
+    line pulls what holds its end at s = 0 with +T t and at s = L with −T t.
+    """
+    out = np.zeros((2, 3))
+    for which in (0, 1):
+        q = system.end_values(k, which, x)[6:9]
+        n = float(np.linalg.norm(q))
+        if n > 0.0:
+            out[which] = tension[which] * q / n
+    return out
+
+
+def tension_components(vectors) -> dict[str, np.ndarray]:
+    """Horizontal and vertical parts of tension vectors (..., 3) [N].
+
+    Returns:
+        ``horizontal`` sqrt(T_x² + T_y²) ≥ 0 and ``vertical`` T_z (positive where the
+        tangent in the direction of increasing s points up), each of shape (...).
+    """
+    v = np.asarray(vectors, float)
+    return {"horizontal": np.hypot(v[..., 0], v[..., 1]), "vertical": v[..., 2].copy()}
 
 
 def write_h5(path: Path, rec: Recorder, scene_text: str, meta: dict) -> None:
@@ -177,8 +213,13 @@ def write_h5(path: Path, rec: Recorder, scene_text: str, meta: dict) -> None:
                 g = f.create_group(f"lines/{line.spec.name}")
                 g.attrs["length"] = line.spec.length
                 g.create_dataset("s", data=line.s_nodes.ravel()).attrs["units"] = "m"
+                tv = np.asarray(rec.tension_vector[k], float).reshape(-1, 2, 3)
+                parts = tension_components(tv)
                 for name, data, unit in (
                     ("tension_ends", rec.tension[k], "N"),
+                    ("tension_vector_ends", tv, "N"),
+                    ("tension_horizontal_ends", parts["horizontal"], "N"),
+                    ("tension_vertical_ends", parts["vertical"], "N"),
                     ("position", rec.positions[k], "m"),
                     ("velocity", rec.velocities[k], "m/s"),
                     ("strain", rec.strain[k], "-"),

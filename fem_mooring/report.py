@@ -35,7 +35,8 @@ def _leg_direction(scene) -> np.ndarray:
 def leg_summary(scene, rec) -> dict:
     """Amplitudes, phase, tension ranges, slack flags and decay peaks of a run.
 
-    Keys: ``T0_<P>``, ``tension_range_<P>``, ``tension_min_<P>`` for each analysis point P;
+    Keys: ``T0_<P>`` (and its ``_vector``, ``_horizontal``, ``_vertical`` parts [N]),
+    ``tension_range_<P>``, ``tension_min_<P>`` for each analysis point P;
     ``slack_<line>``, ``slack_fraction_<line>``; for the first body ``surge_amplitude``,
     ``heave_amplitude`` [m], ``pitch_amplitude`` [rad]; ``phase_x`` [rad] between the
     x-motions of the first two points (Eq. 27); ``decay_peak_periods`` [s] when the scene
@@ -50,6 +51,10 @@ def leg_summary(scene, rec) -> dict:
     for name, (k, which) in a.points.items():
         T = np.asarray(rec.tension[k])[:, which]
         out[f"T0_{name}"] = float(T[0])
+        v = np.asarray(rec.tension_vector[k][0])[which]
+        out[f"T0_{name}_vector"] = [float(c) for c in v]
+        out[f"T0_{name}_horizontal"] = float(np.hypot(v[0], v[1]))
+        out[f"T0_{name}_vertical"] = float(v[2])
         out[f"tension_range_{name}"] = tension_range(T[sel])
         out[f"tension_min_{name}"] = float(T[sel].min())
     for k, line in enumerate(rec.system.lines):

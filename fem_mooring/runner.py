@@ -17,7 +17,8 @@ import numpy as np
 from . import checkpoint
 from .errors import NumericalFailure, SceneError
 from .flush import PeriodicWriter
-from .output import Recorder, plot, write_h5, write_json, write_vtk
+from .initial import apply_initial
+from .output import Recorder, plot, tension_components, write_h5, write_json, write_vtk
 from .scene import Scene
 from .statics import StaticSolver, initial_guess
 from .system import CableSystem, Environment
@@ -56,6 +57,20 @@ def summarize(rec: Recorder, t_window: float | None = None) -> dict:
             "strain_min": eps_min,
             "slack": bool(eps_min <= 0.0),
         }
+        out[name].update(static_components(rec.tension_vector[k][0]))
+    return out
+
+
+def static_components(vectors, names=("start", "end")) -> dict:
+    """``T0_<end>_vector`` [x, y, z], ``T0_<end>_horizontal`` and ``T0_<end>_vertical`` [N]
+    of the first output time's end tension vectors (rows s = 0, L)."""
+    v = np.asarray(vectors, float).reshape(-1, 3)
+    parts = tension_components(v)
+    out = {}
+    for i, end in enumerate(names):
+        out[f"T0_{end}_vector"] = [float(c) for c in v[i]]
+        out[f"T0_{end}_horizontal"] = float(parts["horizontal"][i])
+        out[f"T0_{end}_vertical"] = float(parts["vertical"][i])
     return out
 
 
@@ -155,7 +170,8 @@ def prepare(scene: Scene) -> Prepared:
 
 
 def initial_state(prep: Prepared, log=print) -> np.ndarray:
-    """The state at t = 0: the statics (if enabled) and the bodies' initial velocities."""
+    """The state at t = 0: the statics (if enabled), the bodies' initial velocities and the
+    lines' ``[lines.initial]`` profiles."""
     scene, system, dynamic = prep.scene, prep.system, prep.dynamic
     if scene.bodies:
         from .coupling import CoupledStatics
@@ -170,7 +186,7 @@ def initial_state(prep: Prepared, log=print) -> np.ndarray:
                 f"{cs.iterations} outer Newton iterations"
             )
         set_initial_velocities(scene, dynamic, x0)
-        return x0
+        return apply_initial(system, scene.lines, x0)
     if scene.statics:
         static = StaticSolver(system)
         x0 = static.solve()
@@ -178,8 +194,8 @@ def initial_state(prep: Prepared, log=print) -> np.ndarray:
             f"statics: {static.iterations} Newton iterations, "
             f"{static.continuation_steps} continuation steps"
         )
-        return x0
-    return initial_guess(system)
+        return apply_initial(system, scene.lines, x0)
+    return apply_initial(system, scene.lines, initial_guess(system))
 
 
 def check_scene(scene: Scene) -> Prepared:
@@ -189,7 +205,8 @@ def check_scene(scene: Scene) -> Prepared:
         x0 = initial_coupled_state(scene, prep.dynamic, initial_guess(prep.system))
         set_initial_velocities(scene, prep.dynamic, x0)
     else:
-        initial_guess(prep.system)
+        x0 = initial_guess(prep.system)
+    apply_initial(prep.system, scene.lines, x0)
     return prep
 
 

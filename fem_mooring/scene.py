@@ -18,7 +18,9 @@ from typing import Any
 import numpy as np
 import tomllib
 
-from .ends import circle_motion, fixed_motion
+from . import initial as initial_state
+from . import motions
+from .ends import fixed_motion
 from .errors import SceneError
 from .fluid import Fluid
 from .laws import LAW_NAMES, Law, make_law
@@ -336,10 +338,10 @@ def _material(d: dict, path: str) -> MaterialSpec:
     )
 
 
-END_KINDS = ("fixed", "circle", "free", "body")
+END_KINDS = ("fixed", "circle", "motion", "free", "body")
 
 
-def _end(d: Any, path: str, bodies=None) -> EndSpec:
+def _end(d: Any, path: str, bodies=None, base: Path | None = None) -> EndSpec:
     d = _table(d, path)
     kind = _str(d, "type", path, END_KINDS)
     if kind == "body":
@@ -355,29 +357,19 @@ def _end(d: Any, path: str, bodies=None) -> EndSpec:
         _keys(d, path, {"type", "position"})
         pos = np.array(_vec3(d, "position", path))
         return EndSpec("fixed", position=pos, motion=fixed_motion(pos))
-    if kind == "circle":
-        _keys(
-            d, path, {"type", "center", "amplitude", "period", "ramp_periods", "phase", "direction"}
-        )
-        c = np.array(_vec3(d, "center", path))
-        amp = _num(d, "amplitude", path, 0.0, 100.0)
-        period = _num(d, "period", path, 0.0, 1e4, lo_open=True)
-        ramp = _num(d, "ramp_periods", path, 0.0, 100.0, 2.0)
-        phase = _num(d, "phase", path, -10.0, 10.0, 0.0)
-        direc = np.array(_vec3(d, "direction", path, (1.0, 0.0, 0.0)))
-        if abs(direc[2]) > 0 or np.linalg.norm(direc) == 0:
-            raise SceneError(f"{path}.direction", "must be a non-zero horizontal vector [-]")
-        return EndSpec(
-            "motion", position=c, motion=circle_motion(c, amp, period, ramp, phase, direc)
-        )
+    if kind in ("circle", "motion"):  # prescribed motions: fem_mooring/motions.py
+        m = motions.parse_motion(d, path, base)
+        return EndSpec("motion", position=np.array(m.position(0.0)), motion=m)
     _keys(d, path, {"type", "position"})
     return EndSpec("free", position=np.array(_vec3(d, "position", path)), force=np.zeros(3))
 
 
-def _line(d: Any, k: int, materials: dict, env: EnvironmentSpec, bodies=None) -> LineSpec:
+def _line(
+    d: Any, k: int, materials: dict, env: EnvironmentSpec, bodies=None, base: Path | None = None
+) -> LineSpec:
     path = f"lines[{k}]"
     d = _table(d, path)
-    _keys(d, path, {"name", "material", "length", "elements", "terms", "start", "end"})
+    _keys(d, path, {"name", "material", "length", "elements", "terms", "start", "end", "initial"})
     name = _str(d, "name", path, default=f"line{k + 1}")
     mat_name = _str(d, "material", path, allowed=sorted(materials) or ["<none defined>"])
     m = materials[mat_name]
@@ -402,8 +394,8 @@ def _line(d: Any, k: int, materials: dict, env: EnvironmentSpec, bodies=None) ->
     for key in ("start", "end"):
         if key not in d:
             raise SceneError(f"{path}.{key}", "missing (required)")
-    start = _end(d["start"], f"{path}.start", bodies)
-    end = _end(d["end"], f"{path}.end", bodies)
+    start = _end(d["start"], f"{path}.start", bodies, base)
+    end = _end(d["end"], f"{path}.end", bodies, base)
     if start.kind == "free" and end.kind == "free":
         raise SceneError(f"{path}.end", "at least one end must be fixed or moving")
     gap = float(np.linalg.norm(np.asarray(end.position) - np.asarray(start.position)))
@@ -413,6 +405,7 @@ def _line(d: Any, k: int, materials: dict, env: EnvironmentSpec, bodies=None) ->
         z = float(np.asarray(e.position)[2])
         if z < -env.depth - 1e-9:
             raise SceneError(f"{path}.{where}", f"z = {z:g} m is below the seabed (−{env.depth:g})")
+    held = (start.kind != "free", end.kind != "free")
     return LineSpec(
         name=name,
         length=length,
@@ -424,6 +417,9 @@ def _line(d: Any, k: int, materials: dict, env: EnvironmentSpec, bodies=None) ->
         terms=term_specs,
         start=start,
         end=end,
+        initial=initial_state.parse_initial(
+            d.get("initial"), f"{path}.initial", length, base, held=held
+        ),
     )
 
 
@@ -448,7 +444,7 @@ def _time(d: Any, period: float | None = None) -> TimeSpec:
         if "t_end" in d:
             raise SceneError("time.periods", "give either t_end or periods, not both")
         if period is None:
-            raise SceneError("time.periods", "needs a line end of type 'circle' (its period)")
+            raise SceneError("time.periods", "needs a periodic end motion (circle, sine)")
         t_end = _num(d, "periods", "time", 0.0, 1e6, lo_open=True) * period
     else:
         t_end = _num(d, "t_end", "time", 0.0, 1e7, lo_open=True)
@@ -472,8 +468,9 @@ def _time(d: Any, period: float | None = None) -> TimeSpec:
     )
 
 
-def parse(data: dict) -> Scene:
-    """Validate a scene dictionary (as read from TOML)."""
+def parse(data: dict, base: Path | None = None) -> Scene:
+    """Validate a scene dictionary (as read from TOML); ``base``: the directory that
+    relative paths in the scene (motion tables) start from (default: the working one)."""
     data = _table(data, "scene file")
     _keys(
         data,
@@ -502,7 +499,7 @@ def parse(data: dict) -> Scene:
     lines_raw = data.get("lines")
     if not isinstance(lines_raw, list) or not lines_raw:
         raise SceneError("lines", "expected a non-empty array of tables [[lines]]")
-    lines = [_line(d, k, materials, env, bodies) for k, d in enumerate(lines_raw)]
+    lines = [_line(d, k, materials, env, bodies, base) for k, d in enumerate(lines_raw)]
     attachments = []
     for k, ln in enumerate(lines):
         for which, e in enumerate((ln.start, ln.end)):
@@ -540,12 +537,14 @@ def parse(data: dict) -> Scene:
                         f"{ln.length:g} m cannot span its ends {span:g} m apart in a static "
                         "solve (strain above 10 %)",
                     )
+    time_spec = _time(data["time"], _excitation_period(data))
+    _check_motion_coverage(lines, time_spec.t_end)
     return Scene(
         name=_str(data, "name", "", default="scene"),
         environment=env,
         lines=lines,
         degree=degree,
-        time=_time(data["time"], _excitation_period(data)),
+        time=time_spec,
         statics=enabled,
         quadrature_degree=qd,
         raw=data,
@@ -587,13 +586,22 @@ def _output(d: Any) -> OutputSpec:
 
 
 def _excitation_period(data: dict) -> float | None:
-    """Period [s] of the first circular end motion (already validated)."""
+    """Period [s] of the first periodic end motion, circle or sine (already validated)."""
     for ln in data.get("lines", []):
         for key in ("start", "end"):
-            e = ln.get(key, {})
-            if isinstance(e, dict) and e.get("type") == "circle":
-                return float(e["period"])
+            p = motions.excitation_period(ln.get(key, {}))
+            if p is not None:
+                return p
     return None
+
+
+def _check_motion_coverage(lines: list[LineSpec], t_end: float) -> None:
+    """Every table motion must reach ``time.t_end``."""
+    for k, ln in enumerate(lines):
+        for key in ("start", "end"):
+            m = getattr(ln, key).motion
+            if isinstance(m, motions.PrescribedMotion):
+                motions.check_coverage(m, f"lines[{k}].{key}", t_end)
 
 
 BUOYS = ("D0", "D1", "D2")
@@ -732,4 +740,4 @@ def load(path: str | Path, sets: list[str] | None = None) -> Scene:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise SceneError(str(p), f"malformed TOML: {exc}") from None
-    return parse(apply_overrides(data, sets or []))
+    return parse(apply_overrides(data, sets or []), base=p.parent)
