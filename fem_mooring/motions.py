@@ -173,11 +173,12 @@ class Sine(PrescribedMotion):
 
 
 class Ramp(PrescribedMotion):
-    """Move by D at the mean speed D/τ from t_0 to t_0 + τ, corners smoothed over w.
+    """Move by D at the speed D/τ, starting at t_0, the velocity's corners smoothed over w.
 
     The velocity is (D/τ)(H(t − t_0) − H(t − t_0 − τ)) with H the cosine step of width w
-    (:func:`smooth_step`; w = 0: a constant-speed ramp with velocity jumps), so the end
-    arrives at r_ref + D.
+    (:func:`smooth_step`; w = 0: a constant-speed ramp from t_0 to t_0 + τ with velocity
+    jumps): it rises over [t_0, t_0 + w], holds D/τ, falls over [t_0 + τ, t_0 + τ + w],
+    and the end comes to rest at r_ref + D.
 
     Args:
         start: r_ref [m].  displacement: D [m].  duration: τ [s].  t_start: t_0 [s].
@@ -220,7 +221,6 @@ class Step(PrescribedMotion):
 INTERPOLATIONS = {
     "cubic": "C2 cubic spline (not-a-knot): position error O(Δt⁴), velocity O(Δt³)",
     "hermite": "cubic Hermite through the given velocities: position O(Δt⁴), velocity O(Δt³)",
-    "linear": "piecewise linear: position O(Δt²), velocity piecewise constant",
 }
 
 
@@ -239,16 +239,14 @@ class Table(PrescribedMotion):
     name = "table"
 
     def __init__(self, time, position, velocity=None, interpolation="cubic", ramp_time=0.0):
-        from scipy.interpolate import CubicHermiteSpline, CubicSpline, make_interp_spline
+        from scipy.interpolate import CubicHermiteSpline, CubicSpline
 
         t = np.asarray(time, dtype=float)
         p = np.asarray(position, dtype=float)
         if interpolation == "hermite":
             self.spline = CubicHermiteSpline(t, p, np.asarray(velocity, float), axis=0)
-        elif interpolation == "cubic":
-            self.spline = CubicSpline(t, p, axis=0, bc_type="not-a-knot")
         else:
-            self.spline = make_interp_spline(t, p, k=1, axis=0)
+            self.spline = CubicSpline(t, p, axis=0, bc_type="not-a-knot")
         self.dspline = self.spline.derivative()
         self.interpolation = interpolation
         self.t_last = float(t[-1])

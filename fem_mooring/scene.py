@@ -324,9 +324,10 @@ def _material(d: dict, path: str) -> MaterialSpec:
             raise SceneError(f"{path}.coefficients", "T(ε) must increase on ε ∈ [0, 0.1]")
     gamma0 = _num(d, "gamma0", path, 0.0, 1e5, lo_open=True)
     diameter = _num(d, "diameter", path, 0.0, 10.0, lo_open=True)
-    density = _num(
-        d, "density", path, 0.0, 1e5, gamma0 / (math.pi * diameter**2 / 4.0), lo_open=True
-    )
+    area = math.pi * diameter**2 / 4.0
+    if area == 0.0:
+        raise SceneError(f"{path}.diameter", f"{diameter!r} m is too small: its area underflows")
+    density = _num(d, "density", path, 0.0, 1e5, gamma0 / area, lo_open=True)
     return MaterialSpec(
         law=lawobj,
         gamma0=gamma0,

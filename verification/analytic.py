@@ -2,7 +2,7 @@
 
 * :func:`elastic_catenary`: the elastic catenary with a frictionless seabed (the classic
   equations also used by MAP++/MoorPy), solved for the fairlead forces.
-* :func:`taut_string_period`: fundamental transverse period 2 L sqrt(γ0 (1 + ε0)/T0).
+* :func:`taut_string_period`: transverse period of mode n, 2 L sqrt(γ0 (1 + ε0)/T0)/n.
 * :func:`axial_transit_time`: L/c with c = sqrt(EA/γ0), the axial wave speed in unstretched
   metres per second (equal to L (1 + ε0) over the physical speed c (1 + ε0)).
 """
@@ -53,9 +53,15 @@ def elastic_catenary(xf: float, zf: float, length: float, ea: float, w: float):
     return float(h), float(v)
 
 
-def taut_string_period(length: float, gamma0: float, tension: float, strain: float) -> float:
-    """Fundamental transverse period [s] of a taut string of unstretched length L."""
-    return 2.0 * length * math.sqrt(gamma0 * (1.0 + strain) / tension)
+def taut_string_period(
+    length: float, gamma0: float, tension: float, strain: float, mode: int = 1
+) -> float:
+    """Transverse period [s] of mode n of a taut string of unstretched length L.
+
+    1/f with f = (n/2ℓ) sqrt(T/γ) on the stretched length ℓ = L (1 + ε0) and the mass per
+    stretched length γ = γ0/(1 + ε0): 2 L sqrt(γ0 (1 + ε0)/T0)/n.
+    """
+    return 2.0 * length * math.sqrt(gamma0 * (1.0 + strain) / tension) / mode
 
 
 def axial_transit_time(length: float, ea: float, gamma0: float) -> float:

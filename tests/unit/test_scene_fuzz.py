@@ -14,7 +14,13 @@ from tests.helpers import CASES, scene_paths
 
 BASES = [
     tomllib.loads((CASES / n).read_text())
-    for n in ("line2_cyclic.toml", "leg_D0_cyclic.toml", "leg_D0_decay.toml")
+    for n in (
+        "line2_cyclic.toml",
+        "leg_D0_cyclic.toml",
+        "leg_D0_decay.toml",
+        "plucked_string.toml",
+        "axial_ramp.toml",
+    )
 ]
 
 values = st.one_of(
