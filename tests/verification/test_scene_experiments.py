@@ -6,6 +6,8 @@
    strain front that reaches the fixed end after L/sqrt(EA/γ0).
 3. A ``motion = "table"`` sampled from a circle motion reproduces the circle run, with an
    error that falls at the interpolant's order as the table spacing is halved.
+4. The end tension components of a hanging line in equilibrium: equal horizontal parts at
+   its two ends, vertical parts that differ by the submerged weight of the line.
 
 Each run goes through :func:`fem_mooring.runner.run_scene` (the ``run`` command's code) and
 is read back from its ``results.h5``.  The numbers quoted were measured with DOLFINx 0.5.2
@@ -14,6 +16,7 @@ and PETSc 3.18.
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import h5py
@@ -192,3 +195,33 @@ def test_cubic_table_reproduces_a_smooth_circle(tmp_path):
     follow: the error there falls only like Δ; docs/scenes.md.)"""
     errs, order = table_errors(tmp_path, "cubic", 0.0, (0.2, 0.1, 0.05))
     assert order > 2.7
+
+
+# --------------------------------------------------------------------------------------
+# 4. tension components of a hanging line
+# --------------------------------------------------------------------------------------
+
+
+def test_static_tension_components(tmp_path):
+    """``cases/line2_cyclic.toml`` at its statics (gravity and buoyancy only act): with
+    t = q/|q| along increasing s, equilibrium of the whole line gives T(L) t(L) − T(0) t(0)
+    = w L ẑ, w = g γ0 (1 − ρ/ρ_c) the submerged weight per unstretched metre [N/m].  So the
+    horizontal parts at the two ends agree and the vertical parts differ by w L (2.16 kN);
+    results.h5 and summary.json carry the same numbers.  Measured (P = 4, N = 10): the
+    horizontal parts agree to 1.2e-9 relative, ΔV/(w L) − 1 = −2.4e-9 (the static
+    solver's tolerance)."""
+    sc, t, g = run("line2_cyclic.toml", ["time.t_end=0.05", "time.output_dt=0.05"], tmp_path)
+    ln, env = sc.lines[0], sc.environment
+    w = env.g * ln.gamma0 * (1.0 - env.rho / ln.density)
+    H, V, vec = (g[f"tension_{k}_ends"][0] for k in ("horizontal", "vertical", "vector"))
+    np.testing.assert_allclose(np.linalg.norm(vec, axis=1), g["tension_ends"][0], rtol=1e-14)
+    np.testing.assert_allclose(H[1], H[0], rtol=1e-6)
+    np.testing.assert_allclose(V[1] - V[0], w * ln.length, rtol=1e-6)
+    summary = json.loads((tmp_path / "summary.json").read_text())["lines"][ln.name]
+    for i, end in enumerate(("start", "end")):
+        assert summary[f"T0_{end}_horizontal"] == H[i] and summary[f"T0_{end}_vertical"] == V[i]
+        assert summary[f"T0_{end}_vector"] == list(vec[i]) and summary[f"T0_{end}"] > 0.0
+    print(
+        f"H: {H} N, V: {V} N, dV/(wL) - 1 = {(V[1] - V[0]) / (w * ln.length) - 1:.2e}, "
+        f"dH/H = {H[1] / H[0] - 1:.2e}"
+    )
