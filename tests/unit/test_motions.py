@@ -312,3 +312,18 @@ def test_tension_components():
     parts = tension_components(v)
     np.testing.assert_array_equal(parts["horizontal"], [5.0, 0.0])
     np.testing.assert_array_equal(parts["vertical"], [-2.0, 5.0])
+
+
+@pytest.mark.parametrize("case", sorted(p.name for p in CASES.glob("*.toml")))
+def test_every_case_loads(case):
+    """Every scene in cases/ validates (tables found relative to the scene file)."""
+    sc = load(CASES / case)
+    assert sc.lines and sc.time.t_end > 0.0
+
+
+def test_example_motions_in_cases():
+    track = load(CASES / "line2_track.toml").lines[0].end.motion
+    assert isinstance(track, motions.Table) and track.ramp_time == 10.0
+    np.testing.assert_allclose(track.position(0.0), [200.0, 0.0, -5.0])
+    surge = load(CASES / "line2_surge.toml")
+    assert isinstance(surge.lines[0].end.motion, motions.Sine) and surge.time.t_end == 50.0
