@@ -143,8 +143,8 @@ class Circle(PrescribedMotion):
         return self.amplitude * e, self.amplitude * de
 
     def __call__(self, t):
-        # the base class's formula with the factors in this order (a ρ e), as before motions
-        # had a base class, so that circle scenes give bit-identical results
+        # the base class's formula with the factors in this order (a ρ e): the arithmetic
+        # the regression data of the circle scenes were computed with, bit for bit
         rho, drho = cosine_ramp(t, self.ramp_time)
         e, de = self._unit(t)
         a = self.amplitude
