@@ -98,19 +98,6 @@ class PrescribedMotion:
         return self(t)[1]
 
 
-class Fixed(PrescribedMotion):
-    """A point at rest (anchor): d = 0."""
-
-    name = "fixed"
-
-    def displacement(self, t):
-        z = np.zeros(3)
-        return z, z
-
-    def __call__(self, t):
-        return self.reference, np.zeros(3)
-
-
 class Circle(PrescribedMotion):
     """Fairlead on a circle about ``center`` in a vertical plane (paper §4.2).
 
@@ -513,7 +500,6 @@ def excitation_period(end: dict) -> float | None:
 __all__ = [
     "MOTIONS",
     "Circle",
-    "Fixed",
     "PrescribedMotion",
     "Ramp",
     "Sine",
