@@ -325,26 +325,43 @@ def _sine(d, path, base):
 
 
 def _ramp(d, path, base):
-    _keys(d, path, {"type", "motion", "start", "displacement", "duration", "t_start", "smoothing"})
+    _keys(
+        d,
+        path,
+        {
+            "type",
+            "motion",
+            "start",
+            "displacement",
+            "duration",
+            "t_start",
+            "smoothing",
+            "ramp_time",
+        },
+    )
     duration = _num(d, "duration", path, 0.0, 1e6, lo_open=True)
     smoothing = _num(d, "smoothing", path, 0.0, duration, 0.0)
-    return Ramp(
+    m = Ramp(
         _vec(d, "start", path),
         _vec(d, "displacement", path),
         duration,
         _num(d, "t_start", path, 0.0, 1e7, 0.0),
         smoothing,
     )
+    m.ramp_time = _ramp_time(d, path)
+    return m
 
 
 def _step(d, path, base):
-    _keys(d, path, {"type", "motion", "start", "displacement", "t_start", "smoothing"})
-    return Step(
+    _keys(d, path, {"type", "motion", "start", "displacement", "t_start", "smoothing", "ramp_time"})
+    m = Step(
         _vec(d, "start", path),
         _vec(d, "displacement", path),
         _num(d, "t_start", path, 0.0, 1e7, 0.0),
         _num(d, "smoothing", path, 0.0, 1e6, lo_open=True),
     )
+    m.ramp_time = _ramp_time(d, path)
+    return m
 
 
 TABLE_COLUMNS = ("time", "x", "y", "z")
@@ -414,14 +431,14 @@ def _check_columns(cols, where, needed):
             raise SceneError(where, f"column {k!r} has {len(a)} values, time has {n}")
         if not np.all(np.isfinite(a)):
             i = int(np.flatnonzero(~np.isfinite(a))[0])
-            raise SceneError(where, f"column {k!r} row {i}: {a[i]!r} is not finite")
+            raise SceneError(where, f"column {k!r}, value {i + 1}: {a[i]!r} is not finite")
     t = np.asarray(cols["time"], float)
     if n < 4:
         raise SceneError(where, f"needs at least 4 rows, got {n}")
     if np.any(np.diff(t) <= 0):
         i = int(np.flatnonzero(np.diff(t) <= 0)[0])
         raise SceneError(
-            where, f"time must increase strictly; row {i + 1}: {t[i + 1]!r} s after {t[i]!r} s"
+            where, f"time must increase strictly; value {i + 2}: {t[i + 1]!r} s after {t[i]!r} s"
         )
     if t[0] > 0:
         raise SceneError(where, f"time starts at {t[0]!r} s; the table must cover t = 0")

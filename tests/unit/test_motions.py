@@ -327,3 +327,18 @@ def test_example_motions_in_cases():
     np.testing.assert_allclose(track.position(0.0), [200.0, 0.0, -5.0])
     surge = load(CASES / "line2_surge.toml")
     assert isinstance(surge.lines[0].end.motion, motions.Sine) and surge.time.t_end == 50.0
+
+
+def test_every_motion_takes_a_ramp():
+    """``ramp_time`` [s] on a step, a ramp and a table: ρ(t) d(t) with the cosine ramp."""
+    step = {"type": "motion", "motion": "step", "start": [0, 0, 0], "displacement": [0, 0, 1],
+            "t_start": 0.0, "smoothing": 0.5, "ramp_time": 2.0}  # fmt: skip
+    m = motions.parse_motion(step, "lines[0].start")
+    rho = motions.cosine_ramp(1.0, 2.0)[0]
+    np.testing.assert_allclose(m.position(1.0), rho * np.array([0, 0, 1.0]), atol=1e-15)
+    np.testing.assert_allclose(m.velocity(1.0), derivative(m, 1.0), atol=1e-8)
+    ramp = {"type": "motion", "motion": "ramp", "start": [0, 0, 0], "displacement": [1, 0, 0],
+            "duration": 2.0, "ramp_time": 1.0}  # fmt: skip
+    assert motions.parse_motion(ramp, "e").ramp_time == 1.0
+    with pytest.raises(SceneError, match="e.ramp_periods: unknown key"):
+        motions.parse_motion({**ramp, "ramp_periods": 1}, "e")
