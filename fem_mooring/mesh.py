@@ -50,11 +50,16 @@ def build_mesh(lengths, elements, gap: float = 1.0):
     domain.topology.create_connectivity(tdim, 0)
 
     cell_ent, cell_val, fac_ent, fac_val, lines = [], [], [], [], []
+    # Tolerances relative to the coordinates' size (a fixed 1e-12 is below the spacing of
+    # doubles near a long line's offset) and far below the gap between lines.
+    eps = 1e-9 * max(off, 1.0)
     for k, (o, length, n) in enumerate(zip(offsets, lengths, elements, strict=True)):
-        tol = 1e-9 * max(length, 1.0)
+        tol = max(1e-9 * max(length, 1.0), eps)
         inside = dmesh.locate_entities(
-            domain, tdim, lambda x, o=o, L=length: (x[0] > o - 1e-12) & (x[0] < o + L + 1e-12)
+            domain, tdim, lambda x, o=o, L=length: (x[0] > o - eps) & (x[0] < o + L + eps)
         )
+        if len(inside) != n:
+            raise RuntimeError(f"mesh: line {k} has {len(inside)} cells located, expected {n}")
         mid = np.array([compat.cell_vertex_coordinates(domain, c).mean() for c in inside])
         order = inside[np.argsort(mid)]
         lines.append(LineMesh(o, length, n, order))
