@@ -1,36 +1,33 @@
-"""The ``fem-mooring`` command.
+"""The ``fem-mooring`` command (``fem-mooring --help``, ``fem-mooring VERB --help``).
 
     fem-mooring run SCENE.toml [--set key=value ...] --out DIR [--restart CKPT | --resume]
-                    [PETSc options]
+                    [--json] [--quiet] [--verbose] [--allow-unused-options] [PETSc options]
     fem-mooring check SCENE.toml [--set key=value ...] [--no-build] [PETSc options]
     fem-mooring sweep SCENE.toml --grid key=v1,v2 [--grid ...] --workers N --out DIR
-    fem-mooring verify mms [--degrees 1,2,3] [--elements 2,4,8,16] [--cases a,b]
-                           [--temporal] [--json PATH]
-    fem-mooring verify extremes [--fast] [--only TEXT] [--json PATH] [--markdown PATH]
-    fem-mooring bench cable [--quick] [--json PATH]
-    fem-mooring bench trade [--periods 5,4] [--repeats 3] [--quick] [--json PATH] [--resume]
+    fem-mooring verify mms|extremes ...     fem-mooring bench cable|trade ...
+    fem-mooring --version
 
-PETSc options (single dash: ``-ts_type bdf -ts_dt 0.01 -snes_monitor``) pass through to
-PETSc unchanged.  Exit codes: 0 success, 2 bad input (one line naming the field),
-3 numerical failure (results written so far are kept), 128 + N when ``run`` is stopped by
-signal N (Ctrl-C: 130, SIGTERM: 143; the results so far are written, marked incomplete,
-and a checkpoint at the last output time when checkpoints are on).
+PETSc options (single dash: ``-ts_type bdf -ts_dt 0.01 -snes_monitor``) are validated on
+a scratch integrator (:mod:`fem_mooring.petsc_options`) and then pass through to PETSc.
+Exit codes: 0 success, 2 bad input (one line naming the field or option), 3 numerical
+failure (results written so far are kept), 128 + N when ``run`` is stopped by signal N
+(Ctrl-C: 130, SIGTERM: 143; the results so far are written, marked incomplete, and a
+checkpoint at the last output time when checkpoints are on).
 
-``check`` does what ``run`` does before the statics and can reject input: it loads and
-validates the scene, builds the lines, bodies and integrator (``--no-build``: validation
-and the integrator's options only), and exits 0 or 2.  ``run --restart DIR/checkpoint.h5``
-continues a checkpointed run; ``--resume`` does so from ``OUT/checkpoint.h5`` when it
-exists and starts afresh otherwise.
+``run`` shows a progress line on a terminal (not with ``--quiet``) and ends with a summary
+table (``--json``: summary.json on stdout instead); the form compiler's log goes to
+``OUT/run.log`` (``--verbose``: also to stderr).  ``check`` does what ``run`` does before
+the statics and can reject input (``--no-build``: validation and the integrator's options
+only), and exits 0 or 2.
 """
 
 from __future__ import annotations
 
-import argparse
 import json
 import signal
 import sys
-from pathlib import Path
 
+from .cli_parser import parser
 from .errors import NumericalFailure, SceneError
 
 
@@ -68,62 +65,6 @@ def _ints(text: str) -> list[int]:
         ) from None
 
 
-def _parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="fem-mooring", description=__doc__.split("\n\n")[0])
-    sub = p.add_subparsers(dest="cmd", required=True)
-    r = sub.add_parser("run", help="run a scene")
-    r.add_argument("scene", type=Path)
-    r.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
-    r.add_argument("--out", type=Path, required=True)
-    r.add_argument(
-        "--window",
-        type=float,
-        default=None,
-        help="summary statistics over the last WINDOW seconds [s]",
-    )
-    g = r.add_mutually_exclusive_group()
-    g.add_argument("--restart", type=Path, default=None, metavar="CHECKPOINT")
-    g.add_argument("--resume", action="store_true", help="restart from OUT/checkpoint.h5")
-    k = sub.add_parser("check", help="validate a scene and build its system; no time steps")
-    k.add_argument("scene", type=Path)
-    k.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
-    k.add_argument(
-        "--no-build", action="store_true", help="validate only (no finite-element system)"
-    )
-    w = sub.add_parser("sweep", help="run the product of parameter grids")
-    w.add_argument("scene", type=Path)
-    w.add_argument("--grid", action="append", default=[], metavar="KEY=V1,V2,...")
-    w.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
-    w.add_argument("--workers", type=int, default=1)
-    w.add_argument("--executor", choices=("process", "mpi"), default="process")
-    w.add_argument("--out", type=Path, required=True)
-    v = sub.add_parser("verify", help="verification studies")
-    vs = v.add_subparsers(dest="study", required=True)
-    m = vs.add_parser("mms", help="manufactured-solution convergence study")
-    m.add_argument("--degrees", default="1,2,3,4,5,6")
-    m.add_argument("--elements", default="2,4,8,16,32")
-    m.add_argument("--cases", default="")
-    m.add_argument("--temporal", action="store_true", help="also the time-order study")
-    m.add_argument("--json", type=Path, default=None)
-    x = vs.add_parser("extremes", help="stability matrix at the extremes (docs/stability.md)")
-    x.add_argument("--fast", action="store_true", help="the fast subset of the test suite")
-    x.add_argument("--only", default="", help="only cells whose group or label contain TEXT")
-    x.add_argument("--json", type=Path, default=None)
-    x.add_argument("--markdown", type=Path, default=None)
-    b = sub.add_parser("bench", help="benchmarks")
-    bs = b.add_subparsers(dest="bench", required=True)
-    c = bs.add_parser("cable", help="Line 2 alone, cyclic fairlead, 50 s")
-    c.add_argument("--quick", action="store_true")
-    c.add_argument("--json", type=Path, default=None)
-    t = bs.add_parser("trade", help="work-precision of the seed leg, side by side with MoorDyn")
-    t.add_argument("--periods", default="5,4", help="fairlead periods T_p [s]")
-    t.add_argument("--repeats", type=int, default=3, help="timed runs per configuration")
-    t.add_argument("--quick", action="store_true")
-    t.add_argument("--json", type=Path, default=None)
-    t.add_argument("--resume", action="store_true", help="run only the configurations --json lacks")
-    return p
-
-
 class Stopped(KeyboardInterrupt):
     """A signal asked the run to stop (raised by the SIGTERM handler of ``run``)."""
 
@@ -145,30 +86,12 @@ def main(argv: list[str] | None = None) -> int:
     """Entry point; returns the exit code."""
     argv = sys.argv[1:] if argv is None else argv
     ours, petsc = _split_petsc(argv)
-    args = _parser().parse_args(ours)
+    args = parser().parse_args(ours)
+    from .console import reset_logging, setup_logging
+
+    setup_logging(verbose=getattr(args, "verbose", False))
     try:
-        if petsc:  # importing PETSc initialises it: only when options are given
-            from . import petsc_options
-
-            petsc_options.insert(petsc)
-        if args.cmd == "run":
-            return _run(args)
-        if args.cmd == "check":
-            return _check(args)
-        if args.cmd == "sweep":
-            from .sweep import sweep
-
-            _quiet()
-            if not args.grid:
-                raise SceneError("--grid", "at least one grid is needed")
-            recs = sweep(args.scene, args.grid, args.out, args.workers, args.set, args.executor)
-            bad = [r["dir"] for r in recs if not r.get("complete")]
-            print(f"{len(recs)} points, {len(bad)} failed; table {args.out}/envelope.csv")
-            return 0
-        if args.cmd == "verify":
-            return _verify(args)
-        if args.cmd == "bench":
-            return _bench(args)
+        return _dispatch(args, petsc)
     except SceneError as exc:
         print(f"fem-mooring: error: {exc}", file=sys.stderr)
         return 2
@@ -183,33 +106,69 @@ def main(argv: list[str] | None = None) -> int:
         kept = "; the results so far are kept (complete = false)" if args.cmd == "run" else ""
         print(f"fem-mooring: stopped by {signal.Signals(signum).name}{kept}", file=sys.stderr)
         return 128 + signum
-    return 1
+    finally:
+        reset_logging()
+        if petsc:
+            from . import petsc_options
+
+            petsc_options.remove()
 
 
-def _quiet() -> None:
-    """Silence the FFCx JIT's INFO log (configured when DOLFINx is imported)."""
-    import logging
+def _dispatch(args, petsc: list[str]) -> int:
+    if petsc:  # importing PETSc initialises it: only when options are given
+        from . import petsc_options
 
-    logging.getLogger().setLevel(logging.WARNING)
+        petsc_options.insert(petsc)
+        petsc_options.allow_unused(getattr(args, "allow_unused_options", False))
+    if args.cmd == "run":
+        return _run(args)
+    if args.cmd == "check":
+        return _check(args)
+    if args.cmd == "sweep":
+        from .sweep import sweep
+
+        if not args.grid:
+            raise SceneError("--grid", "at least one grid is needed")
+        recs = sweep(args.scene, args.grid, args.out, args.workers, args.set, args.executor)
+        bad = [r["dir"] for r in recs if not r.get("complete")]
+        print(f"{len(recs)} points, {len(bad)} failed; table {args.out}/envelope.csv")
+        return 0
+    if args.cmd == "verify":
+        return _verify(args)
+    return _bench(args)
 
 
 def _run(args) -> int:
     from . import checkpoint
     from . import scene as scene_mod
+    from .console import Progress, setup_logging, summary_table
     from .runner import run_scene
 
-    _quiet()
     _stop_on_sigterm()
     sc = scene_mod.load(args.scene, args.set)
+    args.out.mkdir(parents=True, exist_ok=True)
+    setup_logging(verbose=args.verbose, log_file=args.out / "run.log")
     text = args.scene.read_text()
     if args.set:
         text += "\n# overrides: " + " ".join(args.set) + "\n"
     restart = args.restart
     if args.resume and (args.out / checkpoint.NAME).exists():
         restart = args.out / checkpoint.NAME
-    summary = run_scene(sc, args.out, text, window=args.window, restart=restart)
-    print(json.dumps(summary, indent=2, sort_keys=True))
-    print(f"results in {args.out}/ (results.h5, summary.json, tensions.png, vtk/)")
+    stream = sys.stderr if args.json else sys.stdout
+
+    def log(*parts):
+        if not args.quiet:
+            print(*parts, file=stream, flush=True)
+
+    tty = sys.stderr.isatty() and sys.stdout.isatty()
+    progress = Progress(0.0, sc.time.t_end, enabled=tty and not args.quiet)
+    summary = run_scene(
+        sc, args.out, text, window=args.window, restart=restart, log=log, progress=progress
+    )
+    if args.json:
+        print(json.dumps(summary, indent=2, sort_keys=True))
+    else:
+        print(summary_table(summary, args.out))
     return 0
 
 
@@ -218,13 +177,12 @@ def _check(args) -> int:
 
     sc = scene_mod.load(args.scene, args.set)
     if args.no_build:
-        from .timestepping import check_options
+        from .options_check import check_options
 
         t = sc.time
-        check_options(ts_type=t.ts_type, dt=t.dt, options=t.petsc)
+        check_options(t.ts_type, t.dt, t.petsc, t.t_end, t.cfl)
         print(f"{args.scene}: valid ({len(sc.lines)} line(s), {len(sc.bodies)} body(ies))")
         return 0
-    _quiet()
     from .runner import check_scene
 
     prep = check_scene(sc)
@@ -240,7 +198,6 @@ def _verify(args) -> int:
         return _extremes(args)
     from verification import mms
 
-    _quiet()
     cases = [c for c in args.cases.split(",") if c] or list(mms.CASES)
     for c in cases:
         if c not in mms.CASES:
@@ -275,7 +232,6 @@ def _verify(args) -> int:
 def _extremes(args) -> int:
     from verification import extremes
 
-    _quiet()
     result = extremes.run_matrix(args.fast, args.only, extremes.show)
     table = extremes.markdown(result)
     print(table)

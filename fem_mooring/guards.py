@@ -11,7 +11,9 @@ after every step:
   must not grow by more than :data:`ENERGY_GROWTH_TOL` of its scale (explicit runs);
 * the front guard — a slack–taut front the mesh does not resolve
   (:class:`fem_mooring.viscosity.FrontGuard`, runs without shock capturing);
-* :func:`newton_note` — the SNES reason of a lost Newton convergence (implicit runs).
+* :func:`newton_note` — the SNES reason of a lost Newton convergence (implicit runs);
+* :class:`ProgressGuard` — a run that makes no progress (a step below
+  :data:`MIN_STEP_FRACTION` of t_end, or :data:`STALL_STEPS` steps at the same time).
 
 See ``docs/stability.md`` for the measurements behind the thresholds.
 """
@@ -29,6 +31,11 @@ ENERGY_GROWTH_TOL = 0.01
 CHECK_EVERY = 8
 """The energy and front guards look every this many steps (and at output times); the end
 work is integrated at every step."""
+
+MIN_STEP_FRACTION = 1e-10
+"""Smallest step as a fraction of the end time: below it a run would not finish [-]."""
+STALL_STEPS = 20
+"""Steps in a row that do not advance the time before a run is stopped."""
 
 _LOCAL = "stiff local forces (seabed spring/damper, friction, drag)"
 
@@ -124,6 +131,45 @@ class StepGuard:
         return dt / self.system.stable_dt(1.0, x) > self.bound or dt > self.source_limit(x)
 
 
+class ProgressGuard:
+    """Stops a run that makes no progress, instead of letting it hang.
+
+    Args:
+        t_end: the end time [s] (the floor on the step is relative to it).
+        t0: the start time [s].  controller: what sets the step (for the diagnosis).
+    """
+
+    def __init__(self, t_end: float, t0: float, controller: str):
+        self.floor = MIN_STEP_FRACTION * abs(t_end)
+        self.t_last, self.stalled, self.controller = float(t0), 0, controller
+
+    def check_step(self, t: float, dt: float) -> None:
+        """Raise :class:`NumericalFailure` for a step [s] below the floor (or not a number)."""
+        if dt >= self.floor and dt > 0.0:
+            return
+        raise NumericalFailure(
+            f"no progress at t = {t:.6g} s: the step {dt:.3g} s from {self.controller} is "
+            f"below the floor {self.floor:.3g} s ({MIN_STEP_FRACTION:g} × t_end), so the run "
+            "would not finish; a stiffening line (strain, seabed, drag) shrinks the CFL step, "
+            "tight tolerances or -ts_adapt_dt_max the adaptive one",
+            time=t,
+        )
+
+    def check_time(self, t: float) -> NumericalFailure | None:
+        """The failure after :data:`STALL_STEPS` steps in a row that left t unchanged."""
+        if t > self.t_last:
+            self.t_last, self.stalled = t, 0
+            return None
+        self.stalled += 1
+        if self.stalled < STALL_STEPS:
+            return None
+        return NumericalFailure(
+            f"no progress at t = {t:.6g} s: {self.stalled} steps in a row left the time "
+            f"unchanged (steps from {self.controller} below the time's round-off)",
+            time=t,
+        )
+
+
 def energy_failure(guard: StepGuard, balance, t: float, dt: float, x) -> NumericalFailure:
     """Diagnosis of a growing energy balance: an unstable step, or an unresolved front."""
     head = (
@@ -211,6 +257,9 @@ def reason_name(code: int, table) -> str:
 __all__ = [
     "CHECK_EVERY",
     "ENERGY_GROWTH_TOL",
+    "MIN_STEP_FRACTION",
+    "STALL_STEPS",
+    "ProgressGuard",
     "StepGuard",
     "energy_failure",
     "front_failure",

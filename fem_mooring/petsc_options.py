@@ -1,18 +1,36 @@
-"""Pass PETSc command-line options (``-ts_type bdf -snes_monitor``) through unchanged."""
+"""PETSc options: passed through from the command line, named in errors.
+
+Options from the command line (``-ts_type bdf -snes_monitor``) go into PETSc's options
+database unchanged (:func:`insert`; :func:`remove` takes them out again); the scene's
+``time.petsc`` table gives defaults.  :mod:`fem_mooring.options_check` validates them
+before a run.  :func:`option_error` turns a PETSc error into one line naming the option,
+:func:`used` asks PETSc whether it read an option.
+"""
 
 from __future__ import annotations
 
+import ctypes
+import math
+
 from petsc4py import PETSc
+
+from .errors import SceneError
+
+_cli_keys: list[str] = []
+_allow_unused = False
 
 
 def insert(args: list[str]) -> list[str]:
     """Put every ``-key [value]`` of ``args`` into PETSc's options database.
 
-    Returns the arguments that are not PETSc options (none: everything after the first
-    option-looking word is treated as PETSc's).
+    The keys are remembered for the validation (:mod:`fem_mooring.options_check`) and
+    :func:`remove`.
+
+    Returns:
+        The keys inserted (without the leading dash).
     """
     opts = PETSc.Options()
-    i = 0
+    i, keys = 0, []
     while i < len(args):
         key = args[i]
         if not key.startswith("-") or len(key) < 2:
@@ -21,9 +39,39 @@ def insert(args: list[str]) -> list[str]:
         if i + 1 < len(args) and not _is_option(args[i + 1]):
             value = args[i + 1]
             i += 1
-        opts.setValue(key.lstrip("-"), "" if value is None else value)
+        name = key.lstrip("-")
+        if not name or not name.isprintable() or any(c.isspace() for c in name):
+            raise SceneError(key, "not a PETSc option name (expected -name [value])")
+        opts.setValue(name, "" if value is None else value)
+        keys.append(name)
         i += 1
-    return []
+    _cli_keys.extend(k for k in keys if k not in _cli_keys)
+    return keys
+
+
+def remove() -> None:
+    """Take the command line's options out of PETSc's database again."""
+    opts = PETSc.Options()
+    for k in _cli_keys:
+        opts.delValue(k)
+    _cli_keys.clear()
+    allow_unused(False)
+
+
+def allow_unused(flag: bool = True) -> None:
+    """Warn about options PETSc reads nowhere instead of refusing them."""
+    global _allow_unused
+    _allow_unused = bool(flag)
+
+
+def unused_allowed() -> bool:
+    """Whether options PETSc reads nowhere are warned about rather than refused."""
+    return _allow_unused
+
+
+def cli_keys() -> list[str]:
+    """The options the command line inserted (without the leading dash)."""
+    return list(_cli_keys)
 
 
 def _is_option(word: str) -> bool:
@@ -34,3 +82,101 @@ def _is_option(word: str) -> bool:
         return False
     except ValueError:
         return True
+
+
+# ------------------------------------------------------------------ option naming -----
+def option_field(key: str, inserted, scene_options) -> str:
+    """The field that set a PETSc option: the scene's, or ``-key`` from the command line."""
+    if key not in inserted:
+        return f"-{key}"
+    if key == "ts_type":
+        return "time.ts_type"
+    return f"time.petsc.{key}" if key in scene_options else f"PETSc option -{key}"
+
+
+def option_error(exc: Exception, inserted, scene_options, values=None) -> SceneError:
+    """A :class:`SceneError` naming the PETSc option whose value PETSc rejected.
+
+    PETSc quotes the bad value (``Unknown TS type: foo``, ``Input string abc has no
+    integer value``); the option holding it is named by its scene field, or by ``-name``
+    when it came from the command line.  ``values`` adds option values no longer in the
+    database (the scene's, removed after the integrator was built).
+    """
+    reason = first_line(exc)
+    padded = " " + reason.replace(":", " ").replace('"', " ") + " "
+    known = {**(values or {}), **PETSc.Options().getAll()}
+    quoted = [(len(str(v)), k, str(v)) for k, v in known.items() if str(v) and f" {v} " in padded]
+    if not quoted:
+        return SceneError(suspects(scene_options), reason)
+    _, key, value = max(quoted)  # the longest quoted value: "foo" rather than a stray "4"
+    return SceneError(
+        option_field(key, inserted, scene_options), f"PETSc rejected {value!r}: {reason}"
+    )
+
+
+def suspects(scene_options) -> str:
+    """The user's options, as the field of an error PETSc does not pin on one option."""
+    cli = [f"-{k}" for k in _cli_keys]
+    scene = [f"time.petsc.{k}" for k in scene_options]
+    return "PETSc options" + (f" ({', '.join(cli + scene)})" if cli or scene else "")
+
+
+def first_line(exc: Exception) -> str:
+    """The PETSc error's reason line, without its traceback of C frames."""
+    lines = [ln.strip() for ln in str(exc).splitlines() if ln.strip()]
+    keep = [ln for ln in lines if "failed due to" in ln or "DIVERGED" in ln]
+    return (keep or lines or ["PETSc error"])[-1].removeprefix("[0] ")
+
+
+# ------------------------------------------------------------------ used options ------
+def _library():
+    """PETSc's shared library as loaded by petsc4py (None where it cannot be found)."""
+    try:
+        with open("/proc/self/maps") as f:
+            paths = [ln.split()[-1] for ln in f if "libpetsc" in ln and ".so" in ln]
+        lib = ctypes.CDLL(paths[0])
+        fn = lib.PetscOptionsUsed
+    except (OSError, IndexError, AttributeError):
+        return None
+    fn.argtypes = [ctypes.c_void_p, ctypes.c_char_p, ctypes.POINTER(ctypes.c_int)]
+    return fn
+
+
+_USED = _library()
+
+
+def used(key: str) -> bool | None:
+    """Whether PETSc has read option ``key`` (None: PETSc does not say, not checked)."""
+    if _USED is None:
+        return None
+    flag = ctypes.c_int(0)
+    if _USED(None, key.encode(), ctypes.byref(flag)) != 0:
+        return None
+    return bool(flag.value)
+
+
+def fresh(keys) -> None:
+    """Mark options as not yet read (set again: PETSc keeps a read flag per entry)."""
+    opts = PETSc.Options()
+    for k in keys:
+        if opts.hasName(k):
+            v = opts.getString(k)
+            opts.delValue(k)
+            opts.setValue(k, v)
+
+
+def check_step(dt: float, t_end: float | None, field: str) -> None:
+    """Refuse a step that is not finite, below the progress floor, or above ``t_end``."""
+    from .guards import MIN_STEP_FRACTION
+
+    if not math.isfinite(dt) or dt <= 0.0:
+        raise SceneError(field, f"time step {dt:g} s: must be a finite number above 0 s")
+    if t_end is None:
+        return
+    floor = MIN_STEP_FRACTION * t_end
+    if not floor <= dt <= t_end:
+        raise SceneError(
+            field,
+            f"time step {dt:g} s is outside [{floor:.3g}, {t_end:g}] s "
+            f"({MIN_STEP_FRACTION:g} × t_end to t_end)",
+        )

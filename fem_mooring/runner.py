@@ -129,9 +129,16 @@ class Prepared:
 def prepare(scene: Scene) -> Prepared:
     """Build the system, the bodies and the integrator of a scene (no statics, no steps).
 
+    The time settings and PETSc options are validated first, on a scratch integrator
+    (:func:`fem_mooring.options_check.check_options`), before anything is built.
+
     Raises:
         SceneError: a body the ``buoy`` library refuses, or PETSc options PETSc rejects.
     """
+    from .options_check import check_options
+
+    t = scene.time
+    check_options(t.ts_type, t.dt, t.petsc, t.t_end, t.cfl)
     system = build_system(scene)
     dynamic = system
     if scene.bodies:
@@ -200,6 +207,7 @@ def run_scene(
     window: float | None = None,
     log=print,
     restart: Path | None = None,
+    progress=None,
 ) -> dict:
     """Run a scene and write ``results.h5``, ``summary.json``, ``tensions.png``, VTK shapes.
 
@@ -214,6 +222,8 @@ def run_scene(
             and overrides (stored in ``results.h5``).  window: summary statistics over the
             last ``window`` seconds [s].  log: progress messages.
         restart: a checkpoint of this scene to continue from (the statics are skipped).
+        progress: an object with ``update(t, steps)``, called at every output time, and
+            ``close()``, called when the stepping ends (a progress display).
 
     Raises:
         SceneError: bad input, or a checkpoint of another scene.
@@ -328,8 +338,14 @@ def run_scene(
     )
     failure = None
     t_step = time.perf_counter()
+
+    def deliver(t: float, x: np.ndarray) -> None:
+        writer(t, x)
+        if progress is not None:
+            progress.update(t, integ.steps)
+
     try:
-        integ.run(x0, t0, times, writer, resume=ck is not None, dt=ck.dt if ck else None)
+        integ.run(x0, t0, times, deliver, resume=ck is not None, dt=ck.dt if ck else None)
     except NumericalFailure as exc:
         failure = exc
     except KeyboardInterrupt:  # Ctrl-C, or SIGTERM under the command: keep what was computed
@@ -340,6 +356,9 @@ def run_scene(
         write_h5(out / "results.h5", rec, scene_text, meta(False, msg))
         write_json(out / "summary.json", base("interrupted", msg), sync=True)
         raise
+    finally:
+        if progress is not None:
+            progress.close()
     stepping = time.perf_counter() - t_step
     summary = base(
         "complete" if failure is None else "failed", None if failure is None else str(failure)

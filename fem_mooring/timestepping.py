@@ -20,22 +20,43 @@ import numpy as np
 from petsc4py import PETSc
 
 from . import energy as _energy
-from . import guards
+from . import guards, petsc_options
 from .errors import NumericalFailure, SceneError
+from .petsc_options import first_line as _first_line
+from .petsc_options import option_error, option_field
 from .viscosity import FrontGuard
 
 EXPLICIT_TYPES = {"ssp", "rk", "euler"}
+_IMPLICIT = "use bdf, theta, beuler or cn for implicit stepping"
 UNSUPPORTED_TYPES = {
     # ARKIMEX with only an IFunction converges to a wrong solution here (O(1) error at
     # every dt in the manufactured-solution study); until the IMEX split exists it is refused.
     "arkimex": "an IMEX split (explicit RHS + implicit IFunction) is not implemented yet; "
-    "use bdf, theta, beuler or cn for implicit stepping",
+    + _IMPLICIT,
+    # these end PETSc 3.18 with a segmentation fault at the first step of an IFunction
+    "alpha2": "it integrates second-order systems (an I2Function); the cable equations are "
+    "first order; use alpha, " + _IMPLICIT,
+    "discgrad": "it needs a gradient (discrete-gradient) formulation; " + _IMPLICIT,
+    "mimex": "PETSc 3.18 crashes with it on an IFunction alone; " + _IMPLICIT,
+    # these do not run, or do not advance the state, with an IFunction alone
+    "glee": "with an IFunction alone it does not advance the state; " + _IMPLICIT,
+    "basicsymplectic": "it needs a position/momentum split of the RHS; " + _IMPLICIT,
+    "mprk": "it needs a slow/fast split of the RHS; " + _IMPLICIT,
+    "irk": "PETSc 3.18 cannot set up its Kronecker matrix for this Jacobian; " + _IMPLICIT,
+    "python": "it needs a Python TS implementation; " + _IMPLICIT,
+    "pseudo": "it is pseudo-transient continuation towards a steady state, not time accurate "
+    "(the statics use it); " + _IMPLICIT,
 }
+
+
+def _has(opts: PETSc.Options, key: str) -> bool:
+    """Whether the database has an option, without marking it read (as ``hasName`` does)."""
+    return (opts.prefix or "") + key in PETSc.Options().getAll()
 
 
 def _set_default(opts: PETSc.Options, key: str, value, inserted: list) -> None:
     """Set an option unless the user's options database already has it."""
-    if not opts.hasName(key):
+    if not _has(opts, key):
         opts.setValue(key, value)
         inserted.append(key)
 
@@ -65,6 +86,8 @@ class Integrator:
             ``"warn"`` (default) records it in :attr:`resolution_warning` and goes on,
             ``"stop"`` raises :class:`NumericalFailure`, ``"off"`` does not look.  ``True``
             and ``False`` mean ``"stop"`` and ``"off"``.
+        check_dt: refuse a fixed step that is not a finite number above 0 (what
+            :func:`fem_mooring.options_check.check_options` does itself, with ``t_end``).
     """
 
     def __init__(
@@ -80,12 +103,12 @@ class Integrator:
         force_cfl: bool = False,
         energy_guard: bool = True,
         resolution_guard: str | bool = "warn",
+        check_dt: bool = True,
     ):
         self.system = system
         self.cfl = float(cfl)
         opts = PETSc.Options(prefix)
         ins: list[str] = []
-        user_dt = opts.hasName("ts_dt")
         defaults = {
             "ts_type": ts_type,
             "ts_ssp_type": "rks3",
@@ -98,14 +121,24 @@ class Integrator:
         defaults.update(options or {})
         for k, v in defaults.items():
             _set_default(opts, k, v, ins)
+        user_dt = _has(opts, "ts_dt")  # -ts_dt or time.petsc.ts_dt fix the step
         try:
             ts = self._create_ts(system, opts, prefix, dt, user_dt, ins)
+            # the explicit scheme's stability function is one PETSc step of it: PETSc
+            # rejects some method options only there (-ts_ssp_nstages 5 with rks3)
+            self.guard = guards.StepGuard(system, self.scheme, self.explicit, self.cfl, force_cfl)
         except PETSc.Error as exc:
-            raise _option_error(exc, ins, options or {}) from None
+            raise option_error(exc, ins, options or {}) from None
         finally:
+            #: Scene options PETSc read nowhere (:func:`options_check.check_options`).
+            self.unused_scene_options = [
+                k for k in ins if k in (options or {}) and petsc_options.used(k) is False
+            ]
             for k in ins:  # scene defaults must not leak into the next integrator
                 opts.delValue(k)
-        self.guard = guards.StepGuard(system, self.scheme, self.explicit, self.cfl, force_cfl)
+        if check_dt and self.fixed_dt:
+            field = option_field("ts_dt", ins, options or {}) if user_dt else "time.dt"
+            petsc_options.check_step(self.dt_nominal, None, field)
         if not (self.adaptive or self.fixed_dt):
             self.guard.refuse_cfl()
         self.cfl_bound = self.guard.bound
@@ -131,6 +164,7 @@ class Integrator:
         self._targets: list[float] = []
         self._callback = None
         self.failure: NumericalFailure | None = None
+        self.petsc_error: PETSc.Error | None = None
 
     def _create_ts(self, system, opts, prefix, dt, user_dt, ins) -> PETSc.TS:
         ts = PETSc.TS().create(comm=PETSc.COMM_SELF)
@@ -141,11 +175,12 @@ class Integrator:
         ts.setTimeStep(dt if dt is not None else 1e-3)
         ts.setFromOptions()
         self.adaptive = opts.getString("ts_adapt_type", "none") != "none"
-        self._scene_options = {k: opts.getString(k) for k in ins}
+        every = PETSc.Options().getAll()  # getString would mark the options read
+        self._scene_options = {k: every.get((opts.prefix or "") + k) for k in ins}
         self._inserted = ins
         self.ts_type = ts.getType()
         if self.ts_type in UNSUPPORTED_TYPES:
-            field = _option_field("ts_type", ins, {})
+            field = option_field("ts_type", ins, {})
             raise SceneError(field, f"{self.ts_type!r}: {UNSUPPORTED_TYPES[self.ts_type]}")
         self.dt_nominal = ts.getTimeStep()
         self.fixed_dt = dt is not None or user_dt
@@ -220,6 +255,7 @@ class Integrator:
             self.guard.check_fixed(t, dt, x)
         else:
             dt = self.guard.cfl_step(x)
+        self._progress.check_step(t, dt)
         target = self._targets[0] if self._targets else np.inf
         if t + dt > target - 1e-12 * max(1.0, abs(target)):
             dt = max(target - t, 1e-300)
@@ -234,7 +270,7 @@ class Integrator:
             ts.setConvergedReason(PETSc.TS.ConvergedReason.DIVERGED_STEP_REJECTED)
             return
         t = ts.getTime()
-        self.failure = self._guards(t, x)
+        self.failure = self._progress.check_time(t) or self._guards(t, x)
         if self.failure is not None:
             ts.setConvergedReason(PETSc.TS.ConvergedReason.DIVERGED_STEP_REJECTED)
             return
@@ -341,6 +377,10 @@ class Integrator:
         self._targets = [float(t) for t in output_times if t > t0 + 1e-12]
         self._callback = callback
         self.failure = None
+        self.petsc_error = None
+        self._progress = guards.ProgressGuard(
+            self._targets[-1] if self._targets else t0, t0, self._controller()
+        )
         ts.setTime(t0)
         ts.setStepNumber(self.step_count if resume else 0)
         if dt is not None:
@@ -354,6 +394,7 @@ class Integrator:
         try:
             ts.solve(x)
         except PETSc.Error as exc:
+            self.petsc_error = exc
             raise NumericalFailure(
                 f"TS failed at t = {ts.getTime():.6g} s ({_first_line(exc)}"
                 f"{self._newton_note()}); try a smaller step or another integrator",
@@ -371,6 +412,14 @@ class Integrator:
             )
         return x.getArray(readonly=True).copy()
 
+    def _controller(self) -> str:
+        """What sets the step, for the no-progress diagnosis."""
+        if self.adaptive:
+            return "the adaptive step control (-ts_adapt_*: dt_min, dt_max, tolerances)"
+        if self.fixed_dt:
+            return "the fixed step (time.dt or -ts_dt)"
+        return "the CFL control (wave speed or stiff local forces)"
+
     def _newton_note(self) -> str:
         return "" if self.explicit else guards.newton_note(self.ts, self._dt_step)
 
@@ -378,77 +427,3 @@ class Integrator:
     def steps(self) -> int:
         """Steps taken so far."""
         return self.step_count
-
-
-def _option_field(key: str, inserted: list[str], scene_options: dict) -> str:
-    """The field that set a PETSc option: the scene's, or ``-key`` from the command line."""
-    if key not in inserted:
-        return f"-{key}"
-    if key == "ts_type":
-        return "time.ts_type"
-    return f"time.petsc.{key}" if key in scene_options else f"PETSc option -{key}"
-
-
-def _option_error(exc: Exception, inserted: list[str], scene_options: dict) -> SceneError:
-    """A :class:`SceneError` naming the PETSc option whose value PETSc rejected.
-
-    PETSc quotes the bad value (``Unknown TS type: foo``, ``Input string abc has no
-    integer value``); the option holding it is named by its scene field, or by ``-name``
-    when it came from the command line.
-    """
-    reason = _first_line(exc)
-    padded = f" {reason.replace(':', ' ')} "
-    quoted = [
-        (len(str(v)), k, str(v))
-        for k, v in PETSc.Options().getAll().items()
-        if str(v) and f" {v} " in padded
-    ]
-    if not quoted:
-        return SceneError("PETSc options", reason)
-    _, key, value = max(quoted)  # the longest quoted value: "foo" rather than a stray "4"
-    return SceneError(
-        _option_field(key, inserted, scene_options), f"PETSc rejected {value!r}: {reason}"
-    )
-
-
-def _first_line(exc: Exception) -> str:
-    """The PETSc error's reason line, without its traceback of C frames."""
-    lines = [ln.strip() for ln in str(exc).splitlines() if ln.strip()]
-    keep = [ln for ln in lines if "failed due to" in ln or "DIVERGED" in ln]
-    return (keep or lines or ["PETSc error"])[-1].removeprefix("[0] ")
-
-
-class _OneUnknown:
-    """The smallest system an :class:`Integrator` accepts (for :func:`check_options`)."""
-
-    size = cable_size = 1
-    degree = 1
-
-    def new_vector(self) -> PETSc.Vec:
-        return PETSc.Vec().createSeq(1, comm=PETSc.COMM_SELF)
-
-    def create_jacobian(self) -> PETSc.Mat:
-        J = PETSc.Mat().createAIJ((1, 1), nnz=1, comm=PETSc.COMM_SELF)
-        J.setUp()
-        return J
-
-
-def check_options(ts_type: str = "ssp", dt: float | None = None, options=None) -> str:
-    """Check a scene's integrator settings with PETSc, without a cable system.
-
-    Returns:
-        The TS type PETSc will use.
-
-    Raises:
-        SceneError: naming the option PETSc rejects.
-    """
-    integ = Integrator(
-        _OneUnknown(),
-        ts_type=ts_type,
-        dt=dt,
-        options=options,
-        force_cfl=True,
-        energy_guard=False,
-        resolution_guard=False,
-    )
-    return integ.ts_type
