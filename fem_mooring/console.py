@@ -155,21 +155,20 @@ LEG_ROWS = (
 
 
 def _line_rows(lines: dict) -> list[str]:
-    head = (
-        f"  {'line':<12} {'T start':>9} {'T end':>9} {'range s':>9} {'range e':>9} "
-        f"{'T min':>9} {'T max':>9} {'min strain':>11}  slack"
-    )
+    cols = ("T0 start", "T0 end", "range start", "range end", "T min", "T max")
+    keys = ("T0_start", "T0_end", "tension_range_start", "tension_range_end")
     rows = [
-        head,
-        f"  {'':<12} {'[kN]':>9} {'[kN]':>9} {'[kN]':>9} {'[kN]':>9} "
-        f"{'[kN]':>9} {'[kN]':>9} {'[-]':>11}",
+        f"  {'line':<12}" + "".join(f"{c:>12}" for c in cols) + f"{'min strain':>12}  slack",
+        f"  {'':<12}" + "".join(f"{'[kN]':>12}" for _ in cols) + f"{'[-]':>12}",
     ]
     for name, d in lines.items():
+        vals = [d.get(k) for k in (*keys, "tension_min", "tension_max")]
+        strain = d.get("strain_min")
         rows.append(
-            f"  {name:<12} {_kN(d.get('T0_start')):>9} {_kN(d.get('T0_end')):>9} "
-            f"{_kN(d.get('tension_range_start')):>9} {_kN(d.get('tension_range_end')):>9} "
-            f"{_kN(d.get('tension_min')):>9} {_kN(d.get('tension_max')):>9} "
-            f"{d.get('strain_min', float('nan')):>11.3g}  {'yes' if d.get('slack') else 'no'}"
+            f"  {name:<12}"
+            + "".join(f"{_kN(v):>12}" for v in vals)
+            + (f"{strain:>12.3g}" if isinstance(strain, int | float) else f"{'-':>12}")
+            + f"  {'yes' if d.get('slack') else 'no'}"
         )
     return rows
 
@@ -186,7 +185,7 @@ def summary_table(summary: dict, out: Path) -> str:
         f"(stepping {s.get('stepping_time_s') or 0:.1f} s)",
     ]
     if s.get("lines"):
-        rows += ["  tensions at the line ends (start, end) over the summary window:"]
+        rows += ["  end tensions (T0 at t = 0; ranges, min and max over the summary window):"]
         rows += _line_rows(s["lines"])
     leg = [
         f"  {label:<22} {s[k] * scale:.4g} {unit}"

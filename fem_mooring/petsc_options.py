@@ -105,10 +105,19 @@ def option_error(exc: Exception, inserted, scene_options, values=None) -> SceneE
     reason = first_line(exc)
     padded = " " + reason.replace(":", " ").replace('"', " ") + " "
     known = {**(values or {}), **PETSc.Options().getAll()}
-    quoted = [(len(str(v)), k, str(v)) for k, v in known.items() if str(v) and f" {v} " in padded]
+    words = padded.lower()
+
+    def score(k: str, v: str) -> tuple:
+        user = k in _cli_keys or k in scene_options  # before the integrator's defaults
+        named = " ".join(k.split("_")[-2:]) in words  # "KSP type" for ksp_type
+        return (user, named, len(v))
+
+    quoted = [
+        (score(k, str(v)), k, str(v)) for k, v in known.items() if str(v) and f" {v} " in padded
+    ]
     if not quoted:
         return SceneError(suspects(scene_options), reason)
-    _, key, value = max(quoted)  # the longest quoted value: "foo" rather than a stray "4"
+    _, key, value = max(quoted)  # a user's value, named, longest: "foo" before a stray "4"
     return SceneError(
         option_field(key, inserted, scene_options), f"PETSc rejected {value!r}: {reason}"
     )

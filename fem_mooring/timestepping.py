@@ -24,6 +24,7 @@ from . import guards, petsc_options
 from .errors import NumericalFailure, SceneError
 from .petsc_options import first_line as _first_line
 from .petsc_options import option_error, option_field
+from .stability import METHOD_OPTIONS
 from .viscosity import FrontGuard
 
 EXPLICIT_TYPES = {"ssp", "rk", "euler"}
@@ -45,7 +46,7 @@ UNSUPPORTED_TYPES = {
     "irk": "PETSc 3.18 cannot set up its Kronecker matrix for this Jacobian; " + _IMPLICIT,
     "python": "it needs a Python TS implementation; " + _IMPLICIT,
     "pseudo": "it is pseudo-transient continuation towards a steady state, not time accurate "
-    "(the statics use it); " + _IMPLICIT,
+    "(a steady state is what the statics solve for); " + _IMPLICIT,
 }
 
 
@@ -129,6 +130,8 @@ class Integrator:
             self.guard = guards.StepGuard(system, self.scheme, self.explicit, self.cfl, force_cfl)
         except PETSc.Error as exc:
             raise option_error(exc, ins, options or {}) from None
+        except ValueError as exc:  # a method whose stability function is not a polynomial
+            raise SceneError(self._method_field(ins, options or {}), str(exc)) from None
         finally:
             #: Scene options PETSc read nowhere (:func:`options_check.check_options`).
             self.unused_scene_options = [
@@ -411,6 +414,13 @@ class Integrator:
                 time=ts.getTime(),
             )
         return x.getArray(readonly=True).copy()
+
+    def _method_field(self, ins: list[str], options: dict) -> str:
+        """The field that chose the explicit method: a method option the user set."""
+        for key in reversed(METHOD_OPTIONS.get(self.ts_type, ())):
+            if key not in ins or key in options:
+                return option_field(key, ins, options)
+        return option_field("ts_type", ins, options)
 
     def _controller(self) -> str:
         """What sets the step, for the no-progress diagnosis."""

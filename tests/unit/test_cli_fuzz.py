@@ -221,3 +221,89 @@ def test_command_exit_codes_end_to_end(tmp_path):
     )
     assert p.returncode == 2
     assert_clear_refusal(p.stderr, [str(garbage)])
+
+
+# ------------------------------------------------------------ PETSc options fuzz ------
+PETSC_EXAMPLES = int(os.environ.get("FEM_MOORING_PETSC_FUZZ_EXAMPLES", "60"))  # 500: the hunt
+TS_TYPES = (
+    "ssp rk euler bdf theta beuler cn alpha rosw glle eimex arkimex alpha2 basicsymplectic "
+    "discgrad glee mimex mprk pseudo python radau5 sundials foo"
+).split()
+PETSC_NAMES = {
+    "ts_type": TS_TYPES,
+    "ts_ssp_type": ["rks2", "rks3", "rk104", "foo"],
+    "ts_rk_type": ["1fe", "2a", "3", "3bs", "4", "5dp", "5bs", "8vr", "foo"],
+    "ts_adapt_type": ["none", "basic", "dsp", "cfl", "glee", "history", "foo"],
+    "ts_ssp_nstages": None,
+    "ts_bdf_order": None,
+    "ts_theta_theta": None,
+    "ts_dt": None,
+    "ts_rtol": None,
+    "ts_atol": None,
+    "ts_adapt_dt_min": None,
+    "ts_adapt_dt_max": None,
+    "ts_max_snes_failures": None,
+    "ts_max_reject": None,
+    "snes_rtol": None,
+    "snes_max_it": None,
+    "ksp_type": ["preonly", "gmres", "cg", "foo"],
+    "pc_type": ["lu", "ilu", "jacobi", "none", "foo"],
+    "static_snes_rtol": None,
+    "static_snes_linesearch_type": ["bt", "basic", "l2", "foo"],
+    "ts_monitor": [""],
+    "ts_tyoe": ["bdf"],  # typos and names PETSc does not know
+    "ts_ssp_nstage": ["4"],
+    "snes_rtoll": ["1e-8"],
+}
+NUMBERS = ["0", "-1", "1", "2", "3", "4", "5", "9", "16", "64", "1e-3", "0.5", "-1e-3",
+           "1e300", "1e-300", "nan", "inf", "-inf", "abc", "2.5", "100000"]  # fmt: skip
+
+
+@st.composite
+def petsc_options(draw):
+    """(argv tail, --set items): PETSc options on the command line or in time.petsc."""
+    argv, sets = [], []
+    for _ in range(draw(st.integers(1, 4))):
+        name = draw(st.one_of(st.sampled_from(sorted(PETSC_NAMES)), st.from_regex(
+            r"(ts|snes|ksp|pc)_[a-z]{1,8}", fullmatch=True)))  # fmt: skip
+        pool = PETSC_NAMES.get(name) or NUMBERS
+        value = draw(st.one_of(st.sampled_from(pool), st.sampled_from(NUMBERS)))
+        if draw(st.booleans()):
+            argv += [f"-{name}"] + ([value] if value else [])
+        else:
+            sets.append(f"time.petsc.{name}=" + (value if _number(value) else f'"{value}"'))
+    return argv, sets
+
+
+def _number(text: str) -> bool:
+    try:
+        float(text)  # nan and inf too: TOML has them
+    except ValueError:
+        return False
+    return True
+
+
+def assert_option_refusal(stderr: str) -> None:
+    """One line ``fem-mooring: error: FIELD: message``, FIELD an option or a time field."""
+    assert "Traceback" not in stderr, stderr
+    lines = [ln for ln in stderr.splitlines() if ln.strip() and "warning:" not in ln]
+    assert len(lines) == 1, stderr
+    m = re.fullmatch(r"fem-mooring: error: (.+?): (.+)", lines[0])
+    assert m, lines[0]
+    assert m.group(1).startswith(("-", "time.", "PETSc options")), lines[0]
+
+
+@settings(max_examples=PETSC_EXAMPLES, deadline=None, suppress_health_check=list(HealthCheck))
+@given(petsc_options(), st.sampled_from(NAMES[:2]), st.booleans())
+def test_fuzzed_petsc_options_are_accepted_or_refused_cleanly(example, name, allow):
+    """``check --no-build`` (the same validation as ``run``): exit 0 or 2, one line."""
+    argv, sets = example
+    extra = ["--allow-unused-options"] if allow else []
+    args = ["check", str(CASES / name), "--no-build", *extra]
+    code, stderr = run_main(args + [a for s in sets for a in ("--set", s)] + argv)
+    assert code in (0, 2), (code, stderr)
+    event(f"exit code {code}")
+    if code == 2:
+        assert_option_refusal(stderr)
+    else:
+        assert "Traceback" not in stderr
