@@ -107,14 +107,21 @@ class Progress:
         self.stream = stream or sys.stderr
         self.every = every
         self.start = time.perf_counter()
+        self.first: tuple[float, float] | None = None  # (wall, t) of the first update
         self.last_draw = -math.inf
         self.shown = False
 
-    def line(self, t: float, steps: int, wall: float) -> str:
-        """The text of the display at simulated time t [s] after ``wall`` seconds."""
+    def line(self, t: float, steps: int, wall: float, rate: float | None = None) -> str:
+        """The text of the display at simulated time t [s] after ``wall`` seconds.
+
+        ``rate``: wall seconds per simulated second of the stepping so far (for the ETA;
+        by default ``wall`` over the simulated time).
+        """
         span = max(self.t_end - self.t0, 1e-300)
         frac = min(max((t - self.t0) / span, 0.0), 1.0)
-        eta = wall * (1.0 - frac) / frac if frac > 0 else math.inf
+        if rate is None:
+            rate = wall / (t - self.t0) if t > self.t0 else math.inf
+        eta = rate * (self.t_end - t) if frac < 1.0 else 0.0
         fill = int(round(frac * self.WIDTH))
         bar = "#" * fill + "." * (self.WIDTH - fill)
         return (
@@ -130,7 +137,11 @@ class Progress:
         if now - self.last_draw < self.every and t < self.t_end:
             return
         self.last_draw = now
-        self.stream.write("\r" + self.line(t, steps, now - self.start) + "\x1b[K")
+        if self.first is None:
+            self.first = (now, t)
+        w0, t0 = self.first
+        rate = (now - w0) / (t - t0) if t > t0 else math.inf
+        self.stream.write("\r" + self.line(t, steps, now - self.start, rate) + "\x1b[K")
         self.stream.flush()
         self.shown = True
 
@@ -143,7 +154,7 @@ class Progress:
 
 
 def _kN(v) -> str:
-    return "-" if v is None else f"{v / 1e3:.4g}"
+    return "-" if v is None else f"{v / 1e3:#.4g}"
 
 
 LEG_ROWS = (

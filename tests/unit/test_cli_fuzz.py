@@ -7,6 +7,12 @@ added, numbers scaled by unit slips (×1000 for a length in mm, a density 1000×
 the TOML text truncated or corrupted, and ``--set`` overrides.  Five hundred examples run
 ``cli.main`` in-process (the whole ``check``: load, validate, build the system, bodies and
 integrator); a handful run the real command in a subprocess.
+
+PETSc options are fuzzed too (:func:`petsc_options`): TS, SSP, RK and adaptor type names
+(those that crash PETSc among them), stage counts, tolerances, steps, zero, negative and
+non-finite values, and unknown names, on the command line or in ``time.petsc``; each
+example runs ``check --no-build`` (the validation ``run`` does first) and must exit 0, or
+2 with one line naming the option.  ``FEM_MOORING_PETSC_FUZZ_EXAMPLES`` sets the count.
 """
 
 import contextlib
