@@ -162,9 +162,14 @@ def _run(args) -> int:
 
     tty = sys.stderr.isatty() and sys.stdout.isatty()
     progress = Progress(0.0, sc.time.t_end, enabled=tty and not args.quiet)
-    summary = run_scene(
-        sc, args.out, text, window=args.window, restart=restart, log=log, progress=progress
-    )
+    try:
+        summary = run_scene(
+            sc, args.out, text, window=args.window, restart=restart, log=log, progress=progress
+        )
+    except NumericalFailure:
+        if not args.json and (args.out / "summary.json").exists():
+            print(summary_table(json.loads((args.out / "summary.json").read_text()), args.out))
+        raise
     if args.json:
         print(json.dumps(summary, indent=2, sort_keys=True))
     else:

@@ -203,11 +203,11 @@ def summary_table(summary: dict, out: Path) -> str:
         for k, label, unit, scale in LEG_ROWS
         if isinstance(s.get(k), int | float)
     ]
-    leg += [
-        f"  tension range at {k.removeprefix('tension_range_')}".ljust(25) + f" {s[k] / 1e3:.4g} kN"
-        for k in s
-        if k.startswith("tension_range_") and isinstance(s[k], int | float)
-    ]
+    for p in [k.removeprefix("T0_") for k in s if k.startswith("T0_")]:
+        vals = [s.get(f"{q}_{p}") for q in ("T0", "tension_range", "tension_min")]
+        if all(isinstance(v, int | float) for v in vals):
+            T0, rng, low = (_kN(v) for v in vals)
+            leg.append(f"  {'at point ' + p:<22} T0 {T0} kN, range {rng} kN, min {low} kN")
     if s.get("decay_peak_periods"):
         peaks = ", ".join(f"{p:.3g}" for p in s["decay_peak_periods"])
         leg.append(f"  {'decay peak periods':<22} {peaks} s")

@@ -154,14 +154,19 @@ class _Mute:
 
     def __enter__(self):
         sys.stdout.flush()
-        self.saved = os.dup(1)
+        try:
+            self.saved = os.dup(1)
+        except OSError:  # no stdout to mute
+            self.saved = None
+            return
         null = os.open(os.devnull, os.O_WRONLY)
         os.dup2(null, 1)
         os.close(null)
 
     def __exit__(self, *exc):
-        os.dup2(self.saved, 1)
-        os.close(self.saved)
+        if self.saved is not None:
+            os.dup2(self.saved, 1)
+            os.close(self.saved)
 
 
 def _trial(integ, probe: _Probe, options: dict, t_end: float | None) -> None:
