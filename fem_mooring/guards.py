@@ -170,6 +170,27 @@ class ProgressGuard:
         )
 
 
+def blowup_failure(system, guard: StepGuard, t: float, dt: float, x) -> NumericalFailure | None:
+    """The diagnosis of a CFL step [s] that collapsed under a forced CFL number above the
+    bound: the state is blowing up where the velocity is largest (None: another cause)."""
+    if not (guard.explicit and guard.force and guard.cfl > guard.bound):
+        return None
+    try:
+        v = np.abs(np.asarray(x[: system.cable_size]).reshape(-1, 9)[:, 3:6]).max(axis=1)
+        line, elem = system.locate_node(int(np.argmax(v)))
+        name = system.lines[line].spec.name
+    except (ValueError, AttributeError, IndexError):
+        return None
+    return NumericalFailure(
+        f"state blowing up at t = {t:.6g} s, line {name!r}, element {elem} (the CFL step "
+        f"fell to {dt:.3g} s, below the progress floor): CFL number {guard.cfl:g} above the "
+        f"stability bound {guard.bound:.3g} of {guard.where()}",
+        time=t,
+        line=name,
+        element=elem,
+    )
+
+
 def energy_failure(guard: StepGuard, balance, t: float, dt: float, x) -> NumericalFailure:
     """Diagnosis of a growing energy balance: an unstable step, or an unresolved front."""
     head = (
@@ -261,6 +282,7 @@ __all__ = [
     "STALL_STEPS",
     "ProgressGuard",
     "StepGuard",
+    "blowup_failure",
     "energy_failure",
     "front_failure",
     "newton_note",

@@ -258,7 +258,13 @@ class Integrator:
             self.guard.check_fixed(t, dt, x)
         else:
             dt = self.guard.cfl_step(x)
-        self._progress.check_step(t, dt)
+        try:
+            self._progress.check_step(t, dt)
+        except NumericalFailure as exc:
+            blowup = (
+                None if self.fixed_dt else guards.blowup_failure(self.system, self.guard, t, dt, x)
+            )
+            raise blowup or exc from None
         target = self._targets[0] if self._targets else np.inf
         if t + dt > target - 1e-12 * max(1.0, abs(target)):
             dt = max(target - t, 1e-300)
