@@ -36,6 +36,9 @@ MIN_STEP_FRACTION = 1e-10
 """Smallest step as a fraction of the end time: below it a run would not finish [-]."""
 STALL_STEPS = 20
 """Steps in a row that do not advance the time before a run is stopped."""
+BLOWUP_GRACE_STEPS = 5000
+"""Steps below the floor allowed to a run forced above its stability bound: its state
+becomes non-finite within them (then :meth:`Integrator.diagnose` names it)."""
 
 _LOCAL = "stiff local forces (seabed spring/damper, friction, drag)"
 
@@ -142,10 +145,12 @@ class ProgressGuard:
     def __init__(self, t_end: float, t0: float, controller: str):
         self.floor = MIN_STEP_FRACTION * abs(t_end)
         self.t_last, self.stalled, self.controller = float(t0), 0, controller
+        self.graced, self.collapsed = 0, False
 
     def check_step(self, t: float, dt: float) -> None:
         """Raise :class:`NumericalFailure` for a step [s] below the floor (or not a number)."""
-        if dt >= self.floor and dt > 0.0:
+        self.collapsed = not (dt >= self.floor and dt > 0.0)
+        if not self.collapsed:
             return
         raise NumericalFailure(
             f"no progress at t = {t:.6g} s: the step {dt:.3g} s from {self.controller} is "
@@ -157,6 +162,8 @@ class ProgressGuard:
 
     def check_time(self, t: float) -> NumericalFailure | None:
         """The failure after :data:`STALL_STEPS` steps in a row that left t unchanged."""
+        if self.collapsed:  # a step of the grace: judged by grace()
+            return None
         if t > self.t_last:
             self.t_last, self.stalled = t, 0
             return None
@@ -168,6 +175,11 @@ class ProgressGuard:
             f"unchanged (steps from {self.controller} below the time's round-off)",
             time=t,
         )
+
+    def grace(self) -> bool:
+        """Take one more step below the floor, within :data:`BLOWUP_GRACE_STEPS`."""
+        self.graced += 1
+        return self.graced <= BLOWUP_GRACE_STEPS
 
 
 def blowup_failure(system, guard: StepGuard, t: float, dt: float, x) -> NumericalFailure | None:
@@ -183,8 +195,8 @@ def blowup_failure(system, guard: StepGuard, t: float, dt: float, x) -> Numerica
         return None
     return NumericalFailure(
         f"state blowing up at t = {t:.6g} s, line {name!r}, element {elem} (the CFL step "
-        f"fell to {dt:.3g} s, below the progress floor): CFL number {guard.cfl:g} above the "
-        f"stability bound {guard.bound:.3g} of {guard.where()}",
+        f"stayed below the progress floor for {BLOWUP_GRACE_STEPS} steps, {dt:.3g} s): CFL "
+        f"number {guard.cfl:g} above the stability bound {guard.bound:.3g} of {guard.where()}",
         time=t,
         line=name,
         element=elem,
@@ -277,6 +289,7 @@ def reason_name(code: int, table) -> str:
 
 __all__ = [
     "CHECK_EVERY",
+    "BLOWUP_GRACE_STEPS",
     "ENERGY_GROWTH_TOL",
     "MIN_STEP_FRACTION",
     "STALL_STEPS",

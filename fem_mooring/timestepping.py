@@ -264,7 +264,10 @@ class Integrator:
             blowup = (
                 None if self.fixed_dt else guards.blowup_failure(self.system, self.guard, t, dt, x)
             )
-            raise blowup or exc from None
+            if blowup is None:
+                raise exc from None
+            if not self._progress.grace():  # the state goes non-finite within these steps
+                raise blowup from None
         target = self._targets[0] if self._targets else np.inf
         if t + dt > target - 1e-12 * max(1.0, abs(target)):
             dt = max(target - t, 1e-300)

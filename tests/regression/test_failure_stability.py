@@ -68,8 +68,7 @@ def test_non_finite_state_names_line_and_cfl():
     with pytest.raises(NumericalFailure) as err:
         run(s, x0, 1.0, cfl=3.0, force_cfl=True, energy_guard=False)
     msg = str(err.value)
-    # stopped when the state becomes non-finite, or earlier when its CFL step collapses
-    assert ("non-finite state" in msg or "state blowing up" in msg) and "line 'line2'" in msg
+    assert "non-finite state" in msg and "line 'line2'" in msg
     assert "CFL number 3 above the stability bound 1.2" in msg
 
 
