@@ -56,7 +56,11 @@ def _common() -> argparse.ArgumentParser:
 
 
 def _scene_args(p, sets: bool = True) -> None:
-    p.add_argument("scene", type=Path, help="the scene file (TOML; docs/scenes.md)")
+    p.add_argument(
+        "scene",
+        type=Path,
+        help="the scene file (TOML; docs/scenes.md), e.g. cases/line2_cyclic.toml",
+    )
     if sets:
         p.add_argument(
             "--set",
@@ -94,16 +98,20 @@ def parser() -> argparse.ArgumentParser:
         "run",
         "run a scene",
         "Solve the statics, integrate in time and write "
-        "results.h5, summary.json, figures and VTK shapes to OUT.",
+        "results.h5, summary.json, figures and VTK shapes to OUT.  PETSc options (single "
+        "dash) are validated first.  Exit codes: 0 done, 2 bad input, 3 numerical failure "
+        "(the results so far are kept).",
         [common],
     )
     _scene_args(r)
-    r.add_argument("--out", type=Path, required=True, help="the output directory")
+    r.add_argument(
+        "--out", type=Path, required=True, help="the output directory, e.g. --out results/line2"
+    )
     r.add_argument(
         "--window",
         type=float,
         default=None,
-        help="summary statistics over the last WINDOW seconds [s]",
+        help="summary statistics over the last WINDOW seconds [s], e.g. --window 25",
     )
     r.add_argument(
         "--json",
@@ -117,7 +125,7 @@ def parser() -> argparse.ArgumentParser:
         type=Path,
         default=None,
         metavar="CHECKPOINT",
-        help="continue from a checkpoint file (OUT/checkpoint.h5)",
+        help="continue from a checkpoint file, e.g. --restart results/leg/checkpoint.h5",
     )
     g.add_argument(
         "--resume",
@@ -152,16 +160,19 @@ def parser() -> argparse.ArgumentParser:
         action="append",
         default=[],
         metavar="KEY=V1,V2,...",
-        help="a scene field and its values (repeatable: the product is run)",
+        help="a scene field and its values (repeatable: the product is run), "
+        "e.g. --grid bodies.0.buoy=D0,D2",
     )
-    w.add_argument("--workers", type=int, default=1, help="runs in parallel")
+    w.add_argument("--workers", type=int, default=1, help="runs in parallel, e.g. --workers 2")
     w.add_argument(
         "--executor",
         choices=("process", "mpi"),
         default="process",
-        help="worker processes, or mpi4py.futures",
+        help="worker processes, or mpi4py.futures, e.g. --executor mpi",
     )
-    w.add_argument("--out", type=Path, required=True, help="the output directory")
+    w.add_argument(
+        "--out", type=Path, required=True, help="the output directory, e.g. --out results/sweep"
+    )
     v = _sub(
         sub,
         "verify",
@@ -177,11 +188,20 @@ def parser() -> argparse.ArgumentParser:
         "Errors and observed orders of every cable term (docs/verification.md).",
         [common],
     )
-    m.add_argument("--degrees", default="1,2,3,4,5,6", help="polynomial degrees P")
-    m.add_argument("--elements", default="2,4,8,16,32", help="element counts")
-    m.add_argument("--cases", default="", help="only these cases (comma separated)")
+    m.add_argument(
+        "--degrees", default="1,2,3,4,5,6", help="polynomial degrees P, e.g. --degrees 1,2,3"
+    )
+    m.add_argument(
+        "--elements", default="2,4,8,16,32", help="element counts, e.g. --elements 4,8,16"
+    )
+    m.add_argument("--cases", default="", help="only these cases, e.g. --cases drag,seabed")
     m.add_argument("--temporal", action="store_true", help="also the time-order study")
-    m.add_argument("--json", type=Path, default=None, help="write the records to this file")
+    m.add_argument(
+        "--json",
+        type=Path,
+        default=None,
+        help="write the records to this file, e.g. --json results/mms.json",
+    )
     x = _sub(
         vs,
         "extremes",
@@ -190,9 +210,21 @@ def parser() -> argparse.ArgumentParser:
         [common],
     )
     x.add_argument("--fast", action="store_true", help="the fast subset of the test suite")
-    x.add_argument("--only", default="", help="only cells whose group or label contain TEXT")
-    x.add_argument("--json", type=Path, default=None, help="write the matrix to this file")
-    x.add_argument("--markdown", type=Path, default=None, help="write the table to this file")
+    x.add_argument(
+        "--only", default="", help="only cells whose group or label contain TEXT, e.g. --only snap"
+    )
+    x.add_argument(
+        "--json",
+        type=Path,
+        default=None,
+        help="write the matrix to this file, e.g. --json results/extremes.json",
+    )
+    x.add_argument(
+        "--markdown",
+        type=Path,
+        default=None,
+        help="write the table to this file, e.g. --markdown results/extremes.md",
+    )
     b = _sub(sub, "bench", "benchmarks", "Timed benchmarks (docs/benchmarks.md).", [common])
     bs = b.add_subparsers(dest="bench", required=True, metavar="BENCH")
     c = _sub(
@@ -203,7 +235,12 @@ def parser() -> argparse.ArgumentParser:
         [common],
     )
     c.add_argument("--quick", action="store_true", help="a short run")
-    c.add_argument("--json", type=Path, default=None, help="write the results to this file")
+    c.add_argument(
+        "--json",
+        type=Path,
+        default=None,
+        help="write the results to this file, e.g. --json results/bench_cable.json",
+    )
     t = _sub(
         bs,
         "trade",
@@ -211,9 +248,16 @@ def parser() -> argparse.ArgumentParser:
         "Error against a reference versus wall time (docs/performance.md).",
         [common],
     )
-    t.add_argument("--periods", default="5,4", help="fairlead periods T_p [s]")
-    t.add_argument("--repeats", type=int, default=3, help="timed runs per configuration")
+    t.add_argument("--periods", default="5,4", help="fairlead periods T_p [s], e.g. --periods 5,4")
+    t.add_argument(
+        "--repeats", type=int, default=3, help="timed runs per configuration, e.g. --repeats 3"
+    )
     t.add_argument("--quick", action="store_true", help="a short study")
-    t.add_argument("--json", type=Path, default=None, help="write the results to this file")
+    t.add_argument(
+        "--json",
+        type=Path,
+        default=None,
+        help="write the results to this file, e.g. --json results/bench_trade.json",
+    )
     t.add_argument("--resume", action="store_true", help="run only the configurations --json lacks")
     return p

@@ -134,3 +134,5 @@ def test_every_verb_has_a_description_an_example_and_option_help():
         for a in p._actions:
             if not isinstance(a, argparse._SubParsersAction) and a.dest != "help":
                 assert a.help, (path, a.dest)
+                if a.nargs != 0:  # an option with a value: an example of it
+                    assert "e.g. " in a.help, (path, a.dest, a.help)
