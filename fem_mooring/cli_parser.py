@@ -93,6 +93,13 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--version", action=_Versions, help="print the versions and exit")
     sub = p.add_subparsers(dest="cmd", required=True, metavar="VERB")
     common = _common()
+    for add in (_run, _check, _sweep, _verify, _bench):
+        add(sub, common)
+    return p
+
+
+def _run(sub, common) -> None:
+    """The ``run`` verb."""
     r = _sub(
         sub,
         "run",
@@ -132,6 +139,10 @@ def parser() -> argparse.ArgumentParser:
         action="store_true",
         help="continue from OUT/checkpoint.h5 if it exists, else start afresh",
     )
+
+
+def _check(sub, common) -> None:
+    """The ``check`` verb."""
     k = _sub(
         sub,
         "check",
@@ -147,6 +158,10 @@ def parser() -> argparse.ArgumentParser:
         help="validate only: the scene and the integrator's options, no finite-element system",
     )
     _options_arg(k)
+
+
+def _sweep(sub, common) -> None:
+    """The ``sweep`` verb."""
     w = _sub(
         sub,
         "sweep",
@@ -173,6 +188,10 @@ def parser() -> argparse.ArgumentParser:
     w.add_argument(
         "--out", type=Path, required=True, help="the output directory, e.g. --out results/sweep"
     )
+
+
+def _verify(sub, common) -> None:
+    """The ``verify`` verb and its studies."""
     v = _sub(
         sub,
         "verify",
@@ -225,6 +244,10 @@ def parser() -> argparse.ArgumentParser:
         default=None,
         help="write the table to this file, e.g. --markdown results/extremes.md",
     )
+
+
+def _bench(sub, common) -> None:
+    """The ``bench`` verb and its benchmarks."""
     b = _sub(sub, "bench", "benchmarks", "Timed benchmarks (docs/benchmarks.md).", [common])
     bs = b.add_subparsers(dest="bench", required=True, metavar="BENCH")
     c = _sub(
@@ -260,4 +283,3 @@ def parser() -> argparse.ArgumentParser:
         help="write the results to this file, e.g. --json results/bench_trade.json",
     )
     t.add_argument("--resume", action="store_true", help="run only the configurations --json lacks")
-    return p
