@@ -21,54 +21,105 @@ from .errors import SceneError
 QUANTITIES = "eta_x,theta,tau_B,tau_C"
 
 
-def add_parsers(sub) -> None:
-    """Register ``identify`` and ``compare`` on the ``fem-mooring`` subparsers."""
+def add_parsers(sub, sub_parser, common) -> None:
+    """Register ``identify`` and ``compare`` (``sub_parser`` is :func:`cli_parser._sub`)."""
     from pathlib import Path
 
-    i = sub.add_parser("identify", help="fit C_M1, C_M2, C_D1, C_D2 to runs (paper Eq. 36)")
-    i.add_argument(
-        "results", nargs="+", type=Path, metavar="RESULTS", help="results.h5, run dirs or CSV"
+    i = sub_parser(
+        sub,
+        "identify",
+        "fit C_M1, C_M2, C_D1, C_D2 to runs (paper Eq. 36)",
+        "Fit the buoy's hydrodynamic coefficients to the body motion and mooring forces of "
+        "runs (results.h5, run directories or CSV; docs/buoy.md, docs/output.md): one fit "
+        "per run, the mean and standard deviation over the runs in the layout of Table 3.",
+        [common],
     )
     i.add_argument(
-        "--model", choices=("quad", "ind"), default="quad", help="drag model: matrix A or Ã"
+        "results",
+        nargs="+",
+        type=Path,
+        metavar="RESULTS",
+        help="results.h5, run directories or CSV files, e.g. results/sweep/*/results.h5",
     )
-    i.add_argument("--window", default=None, metavar="T0..T1", help="fit window [s]")
-    i.add_argument("--cycles", type=float, default=5, help="else the last N periods")
     i.add_argument(
-        "--periods", default=None, metavar="P0..P1", help="only runs with T_p in [P0, P1] [s]"
+        "--model",
+        choices=("quad", "ind"),
+        default="quad",
+        help="drag model, e.g. --model ind (matrix A for quad, Ã for ind)",
+    )
+    i.add_argument(
+        "--window", default=None, metavar="T0..T1", help="fit window [s], e.g. --window 25..50"
+    )
+    i.add_argument(
+        "--cycles", type=float, default=5, help="else the last N periods, e.g. --cycles 5"
+    )
+    i.add_argument(
+        "--periods",
+        default=None,
+        metavar="P0..P1",
+        help="only runs with T_p in [P0, P1] [s], e.g. --periods 4..10",
     )
     i.add_argument(
         "--inertia-form",
         default=None,
         choices=("kirchhoff", "paper", "moordyn"),
-        help="the body's inertial terms (default: the run's, kirchhoff for a CSV)",
+        help="the body's inertial terms, e.g. --inertia-form paper (default: the run's; "
+        "kirchhoff for a CSV)",
     )
     i.add_argument(
-        "--method", default="savgol", choices=("savgol", "spectral"), help="accelerations"
+        "--method",
+        default="savgol",
+        choices=("savgol", "spectral"),
+        help="differentiation for the accelerations, e.g. --method spectral",
     )
     _record_options(i)
-    i.add_argument("--json", type=Path, default=None, help="write the fits and the table")
-    c = sub.add_parser("compare", help="ε and Ψ of B against A (paper Eqs. 37-38)")
-    c.add_argument("a", type=Path, metavar="A", help="the reference")
-    c.add_argument("b", type=Path, metavar="B")
-    c.add_argument("--quantities", default=QUANTITIES)
-    c.add_argument("--cycles", type=int, default=5, help="compare the last N periods")
+    i.add_argument(
+        "--json", type=Path, default=None, help="write the fits and the table, e.g. fit.json"
+    )
+    c = sub_parser(
+        sub,
+        "compare",
+        "ε and Ψ of B against A (paper Eqs. 37-38)",
+        "Phase-compensated relative difference ε and cross-correlation lag Ψ of run B "
+        "against the reference A over the last cycles, in the layout of Table 4.",
+        [common],
+    )
+    c.add_argument("a", type=Path, metavar="A", help="the reference, e.g. results/cfd.csv")
+    c.add_argument("b", type=Path, metavar="B", help="the run compared, e.g. results/demo")
+    c.add_argument(
+        "--quantities",
+        default=QUANTITIES,
+        help=f"comma-separated, e.g. --quantities {QUANTITIES}",
+    )
+    c.add_argument(
+        "--cycles", type=int, default=5, help="compare the last N periods, e.g. --cycles 5"
+    )
     _record_options(c)
-    c.add_argument("--json", type=Path, default=None, help="write ε, Ψ per quantity")
+    c.add_argument(
+        "--json", type=Path, default=None, help="write ε, Ψ per quantity, e.g. compare.json"
+    )
 
 
 def _record_options(p) -> None:
-    p.add_argument("--period", type=float, default=None, help="T_p [s] (default: the scene's)")
-    p.add_argument("--buoy", default=None, choices=("D0", "D1", "D2"), help="buoy of a CSV")
+    p.add_argument(
+        "--period", type=float, default=None, help="T_p [s], e.g. --period 5 (default: the scene's)"
+    )
+    p.add_argument(
+        "--buoy", default=None, choices=("D0", "D1", "D2"), help="buoy of a CSV, e.g. --buoy D0"
+    )
     p.add_argument(
         "--attachment",
         action="append",
         default=[],
         metavar="X,Y,Z",
-        help="attachment point of a CSV's F<i>, body frame [m]",
+        help="attachment point of a CSV's F<i>, body frame [m], e.g. --attachment 0,0,-1.84",
     )
-    p.add_argument("--rho", type=float, default=1025.0, help="CSV: water density [kg/m^3]")
-    p.add_argument("--gravity", type=float, default=9.81, help="CSV: gravity [m/s^2]")
+    p.add_argument(
+        "--rho", type=float, default=1025.0, help="CSV: water density [kg/m^3], e.g. --rho 1025"
+    )
+    p.add_argument(
+        "--gravity", type=float, default=9.81, help="CSV: gravity [m/s^2], e.g. --gravity 9.81"
+    )
 
 
 def run(args) -> int:
