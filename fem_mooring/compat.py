@@ -178,3 +178,81 @@ def interpolate_expression(f, expr) -> None:
     pts = f.function_space.element.interpolation_points
     pts = pts() if callable(pts) else pts
     f.interpolate(fem.Expression(expr, pts))
+
+
+# ------------------------------------------------------- compiled-backend gather maps
+def form_layout(compiled, ufl_form) -> dict:
+    """What the compiled backend needs of a compiled linear form (DOLFINx 0.5).
+
+    Returns a dict with ``integrals``: (type, kernel address, flat entity list) per
+    integral, type 0 cell, 1 exterior facet, 2 interior facet, the entities as DOLFINx
+    gives them to its own assembler; ``coefficients``: the ``fem.Function`` objects in the
+    kernels' order; ``constants``: the ``fem.Constant`` objects in packing order;
+    ``facet_permutations``: whether a kernel needs them.
+
+    Raises:
+        NotImplementedError: on a DOLFINx this layout is not written for (the message
+            names the version).
+    """
+    if not LEGACY:
+        raise NotImplementedError(
+            f"the compiled backend reads DOLFINx 0.5 form data; this is DOLFINx "
+            f"{dolfinx.__version__}"
+        )
+    import cffi
+
+    ffi = cffi.FFI()
+    uf = compiled.ufcx_form
+    types = {
+        0: dolfinx.cpp.fem.IntegralType.cell,
+        1: dolfinx.cpp.fem.IntegralType.exterior_facet,
+        2: dolfinx.cpp.fem.IntegralType.interior_facet,
+    }
+    integrals, perms = [], False
+    for t, itype in types.items():
+        for i in range(uf.num_integrals(t)):
+            integ = uf.integrals(t)[i]
+            perms = perms or bool(integ.needs_facet_permutations)
+            ents = np.asarray(compiled.domains(itype, uf.integral_ids(t)[i]), dtype=np.int32)
+            addr = int(ffi.cast("intptr_t", integ.tabulate_tensor_float64))
+            integrals.append((t, addr, ents.ravel().copy()))
+    original = ufl_form.coefficients()
+    coefficients = [
+        original[uf.original_coefficient_position[i]] for i in range(uf.num_coefficients)
+    ]
+    vertex = uf.num_integrals(3) if hasattr(uf, "num_integrals") else 0
+    return {
+        "integrals": integrals,
+        "coefficients": coefficients,
+        "constants": list(ufl_form.constants()),
+        "facet_permutations": perms,
+        "vertex_integrals": vertex,
+    }
+
+
+def facet_permutations(domain) -> np.ndarray:
+    """DOLFINx's facet permutation codes, one per (cell, local facet), flat (uint8)."""
+    domain.topology.create_entity_permutations()
+    return np.asarray(domain.topology.get_facet_permutations(), dtype=np.uint8).ravel().copy()
+
+
+def dofmap_array(V) -> tuple[np.ndarray, int]:
+    """Cell dofmap of a space as a (cells, nodes per cell) int32 array, and its block size."""
+    dm = V.dofmap
+    nd = dm.dof_layout.num_dofs
+    return np.asarray(dm.list.array, dtype=np.int32).reshape(-1, nd).copy(), dm.index_map_bs
+
+
+def needs_dof_transformations(V) -> bool:
+    """Whether the element of V needs dof transformations (none for DG on intervals)."""
+    return bool(V.element.needs_dof_transformations)
+
+
+def geometry_arrays(domain) -> tuple[np.ndarray, np.ndarray]:
+    """Geometry dofmap (cells, dofs per cell) and coordinates (points, 3) of a mesh."""
+    g = domain.geometry
+    if LEGACY:
+        gdm = np.asarray(g.dofmap.array, dtype=np.int32).reshape(num_cells(domain), -1)
+    else:
+        gdm = np.asarray(g.dofmap, dtype=np.int32)
+    return gdm.copy(), np.asarray(g.x, dtype=np.float64)

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import checkpoint
+from . import backend, checkpoint
 from .errors import NumericalFailure, SceneError
 from .flush import PeriodicWriter
 from .output import Recorder, plot, write_h5, write_json, write_vtk
@@ -25,7 +25,7 @@ from .timestepping import Integrator
 
 
 def build_system(scene: Scene) -> CableSystem:
-    """The cable system of a scene."""
+    """The cable system of a scene (on the scene's backend, :mod:`fem_mooring.backend`)."""
     e = scene.environment
     return CableSystem(
         scene.lines,
@@ -34,6 +34,7 @@ def build_system(scene: Scene) -> CableSystem:
         fluid=scene.fluid(),
         quadrature_degree=scene.quadrature_degree,
         viscosity=scene.viscosity,
+        backend=backend.resolve(scene.time.backend),
     )
 
 
@@ -151,6 +152,13 @@ def prepare(scene: Scene) -> Prepared:
         resolution_guard=scene.resolution_guard,
         jacobian_lag=ts.jacobian_lag,
     )
+    if ts.backend == "compiled" and not integ.explicit:
+        raise SceneError(
+            "time.backend",
+            f"'compiled' evaluates the explicit right-hand side only, and ts_type "
+            f'{integ.ts_type!r} is implicit; set time.backend = "dolfinx" or an explicit '
+            "ts_type (ssp, rk, euler)",
+        )
     return Prepared(scene, system, dynamic, integ)
 
 

@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 import tomllib
 
+from .backend import BACKENDS
 from .ends import circle_motion, fixed_motion
 from .errors import SceneError
 from .fluid import Fluid
@@ -81,6 +82,9 @@ class TimeSpec:
         jacobian_lag: implicit types keep a Jacobian (and its LU factors) for up to this
             many steps while Newton converges in two iterations [steps]; 1 (default)
             builds a fresh one at every Newton iteration (``docs/performance.md``).
+        backend: how the explicit right-hand side is evaluated (:mod:`fem_mooring.backend`):
+            ``"dolfinx"`` or ``"compiled"``; None (unset) takes
+            :data:`fem_mooring.backend.DEFAULT`.
     """
 
     t_end: float
@@ -91,6 +95,7 @@ class TimeSpec:
     petsc: dict = field(default_factory=dict)
     force_cfl: bool = False
     jacobian_lag: int = 1
+    backend: str | None = None
 
 
 @dataclass(frozen=True)
@@ -442,6 +447,7 @@ def _time(d: Any, period: float | None = None) -> TimeSpec:
             "petsc",
             "force_cfl",
             "jacobian_lag",
+            "backend",
         },
     )
     if "periods" in d:
@@ -469,6 +475,7 @@ def _time(d: Any, period: float | None = None) -> TimeSpec:
         petsc={k: str(v) for k, v in petsc.items()},
         force_cfl=force,
         jacobian_lag=_num(d, "jacobian_lag", "time", 1, 10000, 1, integer=True),
+        backend=_str(d, "backend", "time", BACKENDS, default=None),
     )
 
 

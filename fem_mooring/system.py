@@ -16,6 +16,7 @@ from dolfinx import fem
 from petsc4py import PETSc
 
 from . import compat
+from .backend import make_rhs, resolve
 from .ends import Force, Motion
 from .fluid import Fluid
 from .line import EndSpec, LineSpec
@@ -107,6 +108,9 @@ class CableSystem:
             None (the default) leaves it out of the form.  It also makes the default rule
             the nodal one (degree 2P + 1), on which the volume terms of the tension flux
             and the nodal energy balance each other exactly (``docs/stability.md`` §3).
+        backend: how the explicit right-hand side is evaluated (:mod:`fem_mooring.backend`):
+            ``"dolfinx"`` (DOLFINx's assembler) or ``"compiled"`` (the same FFCx kernels
+            in compiled loops); None: :data:`fem_mooring.backend.DEFAULT`.
     """
 
     def __init__(
@@ -118,6 +122,7 @@ class CableSystem:
         fluid: Fluid | None = None,
         quadrature_degree: int | None = None,
         viscosity: ViscositySpec | None = None,
+        backend: str | None = None,
     ):
         self.specs = lines
         self.degree = P = int(degree)
@@ -143,6 +148,8 @@ class CableSystem:
         self._build_layout()
         if self.shock is not None:
             self.shock.setup()
+        self.backend = resolve(backend)
+        self.rhs_backend = make_rhs(self.backend, self)
 
     # ---------------------------------------------------------------- forms ----------
     def state(self, line: LineModel, u, udot) -> CableState:
@@ -231,8 +238,11 @@ class CableSystem:
         if self.viscous:
             self.form_q = compat.compile_form(R_q)
             self.form_rv = compat.compile_form(R_r + R_v)
+            #: (compiled, UFL) forms of the explicit residual, in evaluation order
+            self.explicit_forms = [(self.form_q, R_q), (self.form_rv, R_r + R_v)]
         else:
             self.form_all = compat.compile_form(self.ufl_residual)
+            self.explicit_forms = [(self.form_all, self.ufl_residual)]
         self.ufl_implicit = M - self.ufl_residual
         self.shift = compat.constant(self.mesh, 1.0)
         self._ufl_jacobian = ufl.derivative(self.ufl_implicit, self.u, du) + self.shift * (
@@ -302,32 +312,10 @@ class CableSystem:
                 end.update(t)
 
     def rhs(self, t: float, x: np.ndarray, out: np.ndarray) -> np.ndarray:
-        """Explicit right-hand side u_t = M(u)⁻¹ R(u) into ``out`` (no linear solve)."""
+        """Explicit right-hand side u_t = M(u)⁻¹ R(u) into ``out`` (no linear solve), by
+        the system's backend (:mod:`fem_mooring.backend`)."""
         self.update_time(t)
-        self.u.x.array[:] = x
-        if self.viscous:
-            bq = compat.assemble_vector(self.b, self.form_q).getArray()
-            qd = self.udot.x.array.reshape(-1, 9)
-            qd[:, 6:9] = bq.reshape(-1, 9)[:, 6:9] * self._inv_w[:, None]
-            brv = compat.assemble_vector(self.b2, self.form_rv).getArray()
-            R = (bq + brv).reshape(-1, 9)
-        else:
-            R = compat.assemble_vector(self.b, self.form_all).getArray().reshape(-1, 9)
-        o = out.reshape(-1, 9)
-        iw = self._inv_w[:, None]
-        o[:, 0:3] = R[:, 0:3] * iw
-        o[:, 6:9] = R[:, 6:9] * iw
-        Rv = R[:, 3:6] * iw
-        if self.has_added_mass:
-            q = x.reshape(-1, 9)[:, 6:9]
-            tt = q / np.sqrt(np.einsum("ij,ij->i", q, q))[:, None]
-            tr = np.einsum("ij,ij->i", tt, Rv)[:, None] * tt
-            o[:, 3:6] = (Rv - tr) / (self.node_gamma + self.node_added_mass)[:, None] + tr / (
-                self.node_gamma[:, None]
-            )
-        else:
-            o[:, 3:6] = Rv / self.node_gamma[:, None]
-        return out
+        return self.rhs_backend.rhs(x, out)
 
     # ------------------------------------------------------------ implicit -----------
     def ifunction(self, t: float, x: np.ndarray, xdot: np.ndarray, out: np.ndarray) -> None:

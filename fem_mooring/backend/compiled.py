@@ -1,0 +1,173 @@
+"""The compiled backend: the FFCx kernels of the system's own forms in numba loops.
+
+Data flow: the UFL residual of :class:`fem_mooring.system.CableSystem` (the sum of the
+``terms.py`` objects) → DOLFINx/FFCx compile it (the same kernels DOLFINx assembles with)
+→ :func:`fem_mooring.compat.form_layout` reads the kernel addresses, the entity lists
+and the coefficient and constant order from the compiled form → :class:`CompiledRHS`
+builds the gather tables → :func:`fem_mooring.backend.loops.cable_rhs` runs the kernels
+over cells, interior and exterior facets and applies the nodal mass inverse, in one call
+per right-hand side.  Nothing here knows a term: a new term in ``terms.py`` changes the
+kernels, not this code.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .. import compat
+from ..errors import SceneError
+from .cache import loops
+
+
+class _FormData:
+    """Kernels, entity lists, gather table and constant packing of one compiled form."""
+
+    def __init__(self, compiled, ufl_form, store: _Store):
+        lay = compat.form_layout(compiled, ufl_form)
+        if lay["vertex_integrals"]:
+            raise _refuse("a vertex integral (dP) in the residual")
+        integ = lay["integrals"]
+        self.addr = np.array([a for _, a, _ in integ], dtype=np.int64)
+        self.itype = np.array([t for t, _, _ in integ], dtype=np.int32)
+        sizes = [e.size for _, _, e in integ]
+        self.eoff = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
+        self.ents = (
+            np.concatenate([e for _, _, e in integ]).astype(np.int32)
+            if integ
+            else np.zeros(0, dtype=np.int32)
+        )
+        rows, wo = [], 0
+        for f in lay["coefficients"]:
+            off, bs, nd, dmo = store.entry(f)
+            rows.append((off, bs, nd, dmo, wo))
+            wo += bs * nd
+        self.coef = np.array(rows, dtype=np.int64).reshape(-1, 5)
+        self.constants = lay["constants"]
+        self.const_views = [np.asarray(c.value).reshape(-1) for c in self.constants]
+        n = sum(v.size for v in self.const_views)
+        self.consts = np.zeros(max(n, 1))
+
+    def pack_constants(self) -> np.ndarray:
+        """The current values of the form's constants, packed as DOLFINx packs them."""
+        if self.const_views:
+            np.concatenate(self.const_views, out=self.consts[: self.consts.size])
+        return self.consts
+
+    @property
+    def data(self) -> tuple:
+        return (self.addr, self.itype, self.eoff, self.ents, self.coef)
+
+
+class _Store:
+    """All coefficient values in one array W: u first, then u_t, then any other function."""
+
+    def __init__(self, system):
+        self.system = system
+        self.funcs = [system.u, system.udot]
+        self.dofmaps: list[np.ndarray] = []
+        self._dm_offset: dict[int, int] = {}
+        self._layout: dict[int, tuple] = {}
+        for f in self.funcs:
+            self.entry(f)
+
+    def entry(self, f) -> tuple[int, int, int, int]:
+        """(offset in W, block size, dofs per cell, offset of its dofmap) of a function."""
+        key = id(f)
+        if key in self._layout:
+            return self._layout[key]
+        V = f.function_space
+        if compat.needs_dof_transformations(V):
+            raise _refuse(f"coefficient {f.name!r} on an element with dof transformations")
+        if not any(g is f for g in self.funcs):
+            self.funcs.append(f)
+        dm, bs = compat.dofmap_array(V)
+        dmo = sum(d.size for d in self.dofmaps)
+        self.dofmaps.append(dm.ravel())
+        pos = next(i for i, g in enumerate(self.funcs) if g is f)
+        off = sum(g.x.array.size for g in self.funcs[:pos])
+        self._layout[key] = (off, bs, dm.shape[1], dmo)
+        return self._layout[key]
+
+    def allocate(self) -> None:
+        self.W = np.concatenate([f.x.array for f in self.funcs])
+        self.dm = np.concatenate(self.dofmaps).astype(np.int32)
+        self.extra = [(self._layout[id(f)][0], f) for f in self.funcs[2:]]
+
+
+def _refuse(what: str) -> SceneError:
+    return SceneError(
+        "time.backend",
+        f"'compiled' cannot compile {what}; set time.backend = \"dolfinx\"",
+    )
+
+
+class CompiledRHS:
+    """u_t = M(u)⁻¹ R(u) of a cable system from its FFCx kernels in one compiled call.
+
+    Args:
+        system: the :class:`fem_mooring.system.CableSystem`; its explicit forms
+            (``system.explicit_forms``: (compiled, UFL) pairs, one, or two for a
+            visco-elastic law) are the ones DOLFINx assembles on the ``dolfinx`` backend.
+    """
+
+    name = "compiled"
+
+    def __init__(self, system):
+        try:
+            self.loops = loops()
+        except ImportError as exc:  # numba missing
+            raise SceneError(
+                "time.backend", f"'compiled' needs numba ({exc}); set time.backend = \"dolfinx\""
+            ) from None
+        self.system = s = system
+        self.store = _Store(s)
+        try:
+            self.forms = [_FormData(c, f, self.store) for c, f in s.explicit_forms]
+        except NotImplementedError as exc:
+            raise _refuse(f"on this DOLFINx ({exc})") from None
+        self.store.allocate()
+        vdm, bs = compat.dofmap_array(s.V)
+        gdm, gx = compat.geometry_arrays(s.mesh)
+        perms = compat.facet_permutations(s.mesh)
+        self.shared = (self.store.dm, gdm, gx, vdm, np.int64(bs), perms)
+        self.n = s.size
+        self.R = np.zeros(self.n)
+        self.R2 = np.zeros(self.n)
+        self.viscous = len(self.forms) == 2
+        self.mass = (
+            s._inv_w,
+            s.node_gamma,
+            s.node_added_mass,
+            bool(s.has_added_mass),
+        )
+
+    def rhs(self, x: np.ndarray, out: np.ndarray) -> np.ndarray:
+        """Explicit right-hand side into ``out`` (the system's time is already set)."""
+        s, st = self.system, self.store
+        n = self.n
+        W = st.W
+        W[n : 2 * n] = s.udot.x.array
+        for off, f in st.extra:
+            a = f.x.array
+            W[off : off + a.size] = a
+        fa = self.forms[0]
+        fb = self.forms[-1]
+        self.loops.cable_rhs(
+            x,
+            out,
+            W,
+            n,
+            self.R,
+            self.R2,
+            fa.data,
+            fa.pack_constants(),
+            fb.data,
+            fb.pack_constants() if self.viscous else fa.consts,
+            self.shared,
+            self.viscous,
+            *self.mass,
+        )
+        s.u.x.array[:] = x
+        if self.viscous:
+            s.udot.x.array[:] = W[n : 2 * n]
+        return out

@@ -1,0 +1,52 @@
+"""The DOLFINx backend: the explicit right-hand side by DOLFINx's own assembler."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .. import compat
+
+
+class DolfinxRHS:
+    """u_t = M(u)⁻¹ R(u) of a cable system by ``fem.petsc.assemble_vector``.
+
+    Args:
+        system: the :class:`fem_mooring.system.CableSystem` (its explicit forms, the
+            nodal weights and masses).
+    """
+
+    name = "dolfinx"
+
+    def __init__(self, system):
+        self.system = s = system
+        self.forms = [c for c, _ in s.explicit_forms]
+        self.b = compat.create_vector(self.forms[0])
+        self.b2 = compat.create_vector(self.forms[0])
+
+    def rhs(self, x: np.ndarray, out: np.ndarray) -> np.ndarray:
+        """Explicit right-hand side into ``out`` (the system's time is already set)."""
+        s = self.system
+        s.u.x.array[:] = x
+        if len(self.forms) == 2:  # visco-elastic: q_t first, it enters the tension
+            bq = compat.assemble_vector(self.b, self.forms[0]).getArray()
+            qd = s.udot.x.array.reshape(-1, 9)
+            qd[:, 6:9] = bq.reshape(-1, 9)[:, 6:9] * s._inv_w[:, None]
+            brv = compat.assemble_vector(self.b2, self.forms[1]).getArray()
+            R = (bq + brv).reshape(-1, 9)
+        else:
+            R = compat.assemble_vector(self.b, self.forms[0]).getArray().reshape(-1, 9)
+        o = out.reshape(-1, 9)
+        iw = s._inv_w[:, None]
+        o[:, 0:3] = R[:, 0:3] * iw
+        o[:, 6:9] = R[:, 6:9] * iw
+        Rv = R[:, 3:6] * iw
+        if s.has_added_mass:
+            q = x.reshape(-1, 9)[:, 6:9]
+            tt = q / np.sqrt(np.einsum("ij,ij->i", q, q))[:, None]
+            tr = np.einsum("ij,ij->i", tt, Rv)[:, None] * tt
+            o[:, 3:6] = (Rv - tr) / (s.node_gamma + s.node_added_mass)[:, None] + tr / (
+                s.node_gamma[:, None]
+            )
+        else:
+            o[:, 3:6] = Rv / s.node_gamma[:, None]
+        return out

@@ -1,0 +1,175 @@
+"""Compiled assembly loops over the FFCx kernels of a form (numba, ``cache=True``).
+
+This module holds no physics and nothing specific to a form: the kernels are reached
+through their addresses (``addr``), the cells and facets they integrate over through
+flat entity lists, and the coefficients through the gather table ``coef`` (one row per
+coefficient of the form: offset of its values in ``W``, block size, dofs per cell and
+offset of its cell dofmap in ``dm``), all taken from DOLFINx by
+:mod:`fem_mooring.backend.compiled`.  Calling a kernel by its address from compiled code
+costs what a C call costs; a cffi function object passed into a numba function instead
+is re-typed on every call (≈ 90 µs).
+
+:mod:`fem_mooring.backend.cache` copies this file into the on-disk cache directory and
+imports it from there, so that numba's own cache (next to the copy) keeps the machine
+code between runs.
+
+Integral types in ``itype``: 0 cell, 1 exterior facet, 2 interior facet (UFCx order).
+"""
+
+import llvmlite.ir as lir
+import numpy as np
+from numba import njit, types
+from numba.extending import intrinsic
+
+
+@intrinsic
+def _call_kernel(typingctx, addr, A, w, c, x, ent, perm):
+    """Call ``void kernel(double*, const double*, const double*, const double*,
+    const int*, const uint8_t*)`` at address ``addr`` with the arrays' data pointers."""
+    sig = types.void(addr, A, w, c, x, ent, perm)
+
+    def codegen(context, builder, signature, args):
+        ptrs = []
+        for ty, val in zip(signature.args[1:], args[1:]):
+            ptrs.append(context.make_array(ty)(context, builder, val).data)
+        fnty = lir.FunctionType(lir.VoidType(), [p.type for p in ptrs])
+        fn = builder.inttoptr(args[0], fnty.as_pointer())
+        builder.call(fn, ptrs)
+        return context.get_dummy_value()
+
+    return sig, codegen
+
+
+@njit(cache=True)
+def _gather(wbuf, base, cell, coef, dm, W, stride):
+    """Coefficient values of ``cell`` into ``wbuf`` (at ``base`` + k-th block)."""
+    for k in range(coef.shape[0]):
+        off, bs, nd, dmo, wo = coef[k, 0], coef[k, 1], coef[k, 2], coef[k, 3], coef[k, 4]
+        for i in range(nd):
+            d = dm[dmo + cell * nd + i]
+            for b in range(bs):
+                wbuf[stride * wo + base + i * bs + b] = W[off + d * bs + b]
+
+
+@njit(cache=True)
+def _geometry(xbuf, base, cell, gdm, gx):
+    for i in range(gdm.shape[1]):
+        v = gdm[cell, i]
+        for j in range(3):
+            xbuf[base + 3 * i + j] = gx[v, j]
+
+
+@njit(cache=True)
+def assemble(out, addr, itype, eoff, ents, coef, consts, W, dm, gdm, gx, vdm, bs, fperm):
+    """Add the form's vector into ``out`` (length bs × number of test-space nodes).
+
+    Args:
+        addr: kernel addresses, one per integral.  itype: its integral type.
+        eoff: entity-list offsets (integral i uses ents[eoff[i]:eoff[i + 1]]: cells;
+            (cell, local facet) pairs; or (cell0, facet0, cell1, facet1) quadruples).
+        coef: (n_coefficients, 5) gather table; column 4 is the running offset in units
+            of a cell's packed size (the kernels' coefficient offsets).
+        consts: the packed constants.  W: all coefficient values.  dm: flat dofmaps.
+        gdm, gx: geometry dofmap (cells, 2) and coordinates (vertices, 3).
+        vdm: test-space dofmap (cells, nodes per cell).  bs: test-space block size.
+        fperm: facet permutation codes per (cell, local facet), 2 facets per cell.
+    """
+    nd = vdm.shape[1]
+    ncoef = 0
+    for k in range(coef.shape[0]):
+        ncoef = max(ncoef, coef[k, 4] + coef[k, 1] * coef[k, 2])
+    wbuf = np.zeros(2 * ncoef)
+    A = np.zeros(2 * nd * bs)
+    xbuf = np.zeros(6 * gdm.shape[1])
+    ent = np.zeros(2, dtype=np.int32)
+    perm = np.zeros(2, dtype=np.uint8)
+    for i in range(addr.shape[0]):
+        t = itype[i]
+        step = 1 if t == 0 else (2 if t == 1 else 4)
+        for e in range(eoff[i], eoff[i + 1], step):
+            A[:] = 0.0
+            if t == 2:
+                c0, c1 = ents[e], ents[e + 2]
+                ent[0], ent[1] = ents[e + 1], ents[e + 3]
+                perm[0], perm[1] = fperm[2 * c0 + ent[0]], fperm[2 * c1 + ent[1]]
+                _gather(wbuf, 0, c0, coef, dm, W, 2)
+                _gather_second(wbuf, c1, coef, dm, W)
+                _geometry(xbuf, 0, c0, gdm, gx)
+                _geometry(xbuf, 3 * gdm.shape[1], c1, gdm, gx)
+                _call_kernel(addr[i], A, wbuf, consts, xbuf, ent, perm)
+                _scatter(out, A, 0, c0, vdm, bs)
+                _scatter(out, A, nd * bs, c1, vdm, bs)
+            else:
+                c0 = ents[e]
+                ent[0] = ents[e + 1] if t == 1 else 0
+                perm[0] = fperm[2 * c0 + ent[0]] if t == 1 else 0
+                _gather(wbuf, 0, c0, coef, dm, W, 1)
+                _geometry(xbuf, 0, c0, gdm, gx)
+                _call_kernel(addr[i], A, wbuf, consts, xbuf, ent, perm)
+                _scatter(out, A, 0, c0, vdm, bs)
+
+
+@njit(cache=True)
+def _gather_second(wbuf, cell, coef, dm, W):
+    """Interior facets: the second cell's block of coefficient k follows the first's."""
+    for k in range(coef.shape[0]):
+        off, bs, nd, dmo, wo = coef[k, 0], coef[k, 1], coef[k, 2], coef[k, 3], coef[k, 4]
+        base = 2 * wo + nd * bs
+        for i in range(nd):
+            d = dm[dmo + cell * nd + i]
+            for b in range(bs):
+                wbuf[base + i * bs + b] = W[off + d * bs + b]
+
+
+@njit(cache=True)
+def _scatter(out, A, base, cell, vdm, bs):
+    for i in range(vdm.shape[1]):
+        d = vdm[cell, i]
+        for b in range(bs):
+            out[d * bs + b] += A[base + i * bs + b]
+
+
+@njit(cache=True)
+def mass_inverse(R, x, out, inv_w, gamma, added, has_added):
+    """u_t = M(u)⁻¹ R for the nodal (diagonal) mass: r_t, q_t = R/w; v_t with the added
+    mass acting normal to the tangent t = q/|q| (``CableSystem.rhs``)."""
+    n = inv_w.shape[0]
+    for i in range(n):
+        iw = inv_w[i]
+        o = 9 * i
+        for c in range(3):
+            out[o + c] = R[o + c] * iw
+            out[o + 6 + c] = R[o + 6 + c] * iw
+        if has_added:
+            qq = 0.0
+            for c in range(3):
+                qq += x[o + 6 + c] * x[o + 6 + c]
+            qn = np.sqrt(qq)
+            tr = 0.0
+            for c in range(3):
+                tr += x[o + 6 + c] / qn * R[o + 3 + c] * iw
+            for c in range(3):
+                tc = x[o + 6 + c] / qn
+                rv = R[o + 3 + c] * iw
+                out[o + 3 + c] = (rv - tr * tc) / (gamma[i] + added[i]) + tr * tc / gamma[i]
+        else:
+            for c in range(3):
+                out[o + 3 + c] = R[o + 3 + c] * iw / gamma[i]
+
+
+@njit(cache=True)
+def cable_rhs(x, out, W, n, R, R2, fa, ca, fb, cb, shared, viscous, inv_w, gam, added, has_a):
+    """The whole cable right-hand side: W[:n] = x, the residual of form a (and, for a
+    visco-elastic law, q_t into W[n:2n] and then form b), then M⁻¹R into ``out``."""
+    dm, gdm, gx, vdm, bs, fperm = shared
+    W[:n] = x
+    R[:] = 0.0
+    assemble(R, fa[0], fa[1], fa[2], fa[3], fa[4], ca, W, dm, gdm, gx, vdm, bs, fperm)
+    if viscous:
+        for i in range(inv_w.shape[0]):
+            for c in range(6, 9):
+                W[n + 9 * i + c] = R[9 * i + c] * inv_w[i]
+        R2[:] = 0.0
+        assemble(R2, fb[0], fb[1], fb[2], fb[3], fb[4], cb, W, dm, gdm, gx, vdm, bs, fperm)
+        R += R2
+    mass_inverse(R, x, out, inv_w, gam, added, has_a)
