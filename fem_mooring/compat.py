@@ -186,9 +186,10 @@ def form_layout(compiled, ufl_form) -> dict:
 
     Returns a dict with ``integrals``: (type, kernel address, flat entity list) per
     integral, type 0 cell, 1 exterior facet, 2 interior facet, the entities as DOLFINx
-    gives them to its own assembler; ``coefficients``: the ``fem.Function`` objects in the
-    kernels' order; ``constants``: the ``fem.Constant`` objects in packing order;
-    ``facet_permutations``: whether a kernel needs them.
+    gives them to its own assembler; ``ids``: the subdomain id of each integral;
+    ``coefficients``: the ``fem.Function`` objects in the kernels' order; ``constants``:
+    the ``fem.Constant`` objects in packing order; ``facet_permutations``: whether a
+    kernel needs them.
 
     Raises:
         NotImplementedError: on a DOLFINx this layout is not written for (the message
@@ -208,7 +209,7 @@ def form_layout(compiled, ufl_form) -> dict:
         1: dolfinx.cpp.fem.IntegralType.exterior_facet,
         2: dolfinx.cpp.fem.IntegralType.interior_facet,
     }
-    integrals, perms = [], False
+    integrals, ids, perms = [], [], False
     for t, itype in types.items():
         for i in range(uf.num_integrals(t)):
             integ = uf.integrals(t)[i]
@@ -216,6 +217,7 @@ def form_layout(compiled, ufl_form) -> dict:
             ents = np.asarray(compiled.domains(itype, uf.integral_ids(t)[i]), dtype=np.int32)
             addr = int(ffi.cast("intptr_t", integ.tabulate_tensor_float64))
             integrals.append((t, addr, ents.ravel().copy()))
+            ids.append(int(uf.integral_ids(t)[i]))
     original = ufl_form.coefficients()
     coefficients = [
         original[uf.original_coefficient_position[i]] for i in range(uf.num_coefficients)
@@ -223,6 +225,7 @@ def form_layout(compiled, ufl_form) -> dict:
     vertex = uf.num_integrals(3) if hasattr(uf, "num_integrals") else 0
     return {
         "integrals": integrals,
+        "ids": ids,
         "coefficients": coefficients,
         "constants": list(ufl_form.constants()),
         "facet_permutations": perms,

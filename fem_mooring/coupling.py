@@ -81,11 +81,14 @@ class CoupledSystem:
             end.position.value[:] = pos[a.point]
             end.velocity.value[:] = vel[a.point]
 
-    def end_forces(self, xc: np.ndarray) -> list[np.ndarray]:
-        """Forces [N] (inertial) the lines exert on every attachment point of every body."""
+    def end_forces(self, xc: np.ndarray, source=None) -> list[np.ndarray]:
+        """Forces [N] (inertial) the lines exert on every attachment point of every body;
+        ``source``: what gives them (default the cable system; the explicit right-hand
+        side's backend after a :meth:`rhs` evaluation, ``end_force(k, which, x)``)."""
+        source = source or self.cable
         out = [np.zeros((b.n_attachments, 3)) for b in self.bodies]
         for a in self.attachments:
-            out[a.body][a.point] += self.cable.end_force(a.line, a.which, xc)
+            out[a.body][a.point] += source.end_force(a.line, a.which, xc)
         return out
 
     # -------------------------------------------------------------- explicit ----------
@@ -95,7 +98,7 @@ class CoupledSystem:
         if np.all(np.isfinite(x[nc:])):
             self.set_end_data(x)
         self.cable.rhs(t, x[:nc], out[:nc])
-        forces = self.end_forces(x[:nc])
+        forces = self.end_forces(x[:nc], self.cable.rhs_backend)
         self.last_forces = forces
         for i, b in enumerate(self.bodies):
             o = nc + self.STATE * i

@@ -16,6 +16,7 @@ import numpy as np
 
 from .. import compat
 from ..errors import SceneError
+from ..mesh import END, START
 from .cache import loops
 
 
@@ -27,6 +28,9 @@ class _FormData:
         if lay["vertex_integrals"]:
             raise _refuse("a vertex integral (dP) in the residual")
         integ = lay["integrals"]
+        #: row of the boundary-flux table of each exterior-facet subdomain id
+        self.facet_row = {i: r for r, (i, (t, _, _)) in enumerate(zip(lay["ids"], integ)) if t == 1}
+        self.fsum = np.zeros((max(len(integ), 1), store.system.V.dofmap.index_map_bs))
         self.addr = np.array([a for _, a, _ in integ], dtype=np.int64)
         self.itype = np.array([t for t, _, _ in integ], dtype=np.int32)
         sizes = [e.size for _, _, e in integ]
@@ -159,6 +163,8 @@ class CompiledRHS:
             n,
             self.R,
             self.R2,
+            fa.fsum,
+            fb.fsum,
             fa.data,
             fa.pack_constants(),
             fb.data,
@@ -171,3 +177,11 @@ class CompiledRHS:
         if self.viscous:
             s.udot.x.array[:] = W[n : 2 * n]
         return out
+
+    def end_force(self, k: int, which: int, x: np.ndarray) -> np.ndarray:
+        """Force [N] line k exerts on the holder of its end ``which`` at the last
+        :meth:`rhs`: minus the momentum flux of the end's own boundary integral (the value
+        :meth:`fem_mooring.system.CableSystem.end_force` computes from the trace)."""
+        tag = (START if which == 0 else END) + k
+        form = self.forms[-1]  # the form holding the momentum equation
+        return -form.fsum[form.facet_row[tag], 3:6]

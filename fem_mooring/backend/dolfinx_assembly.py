@@ -50,3 +50,7 @@ class DolfinxRHS:
         else:
             o[:, 3:6] = Rv / s.node_gamma[:, None]
         return out
+
+    def end_force(self, k: int, which: int, x: np.ndarray) -> np.ndarray:
+        """Force [N] line k exerts on the holder of its end ``which`` (from the trace)."""
+        return self.system.end_force(k, which, x)

@@ -60,8 +60,11 @@ def _geometry(xbuf, base, cell, gdm, gx):
 
 
 @njit(cache=True)
-def assemble(out, addr, itype, eoff, ents, coef, consts, W, dm, gdm, gx, vdm, bs, fperm):
+def assemble(out, fsum, addr, itype, eoff, ents, coef, consts, W, dm, gdm, gx, vdm, bs, fperm):
     """Add the form's vector into ``out`` (length bs × number of test-space nodes).
+
+    ``fsum[i]`` gets, for an exterior-facet integral i, the sum of its element vector over
+    the nodes per component: the boundary flux itself (the nodal basis sums to one).
 
     Args:
         addr: kernel addresses, one per integral.  itype: its integral type.
@@ -83,6 +86,7 @@ def assemble(out, addr, itype, eoff, ents, coef, consts, W, dm, gdm, gx, vdm, bs
     xbuf = np.zeros(6 * gdm.shape[1])
     ent = np.zeros(2, dtype=np.int32)
     perm = np.zeros(2, dtype=np.uint8)
+    fsum[:, :] = 0.0
     for i in range(addr.shape[0]):
         t = itype[i]
         step = 1 if t == 0 else (2 if t == 1 else 4)
@@ -98,6 +102,10 @@ def assemble(out, addr, itype, eoff, ents, coef, consts, W, dm, gdm, gx, vdm, bs
                 _geometry(xbuf, 3 * gdm.shape[1], c1, gdm, gx)
                 _call_kernel(addr[i], A, wbuf, consts, xbuf, ent, perm)
                 _scatter(out, A, 0, c0, vdm, bs)
+                if t == 1:
+                    for j in range(nd):
+                        for b in range(bs):
+                            fsum[i, b] += A[j * bs + b]
                 _scatter(out, A, nd * bs, c1, vdm, bs)
             else:
                 c0 = ents[e]
@@ -107,6 +115,10 @@ def assemble(out, addr, itype, eoff, ents, coef, consts, W, dm, gdm, gx, vdm, bs
                 _geometry(xbuf, 0, c0, gdm, gx)
                 _call_kernel(addr[i], A, wbuf, consts, xbuf, ent, perm)
                 _scatter(out, A, 0, c0, vdm, bs)
+                if t == 1:
+                    for j in range(nd):
+                        for b in range(bs):
+                            fsum[i, b] += A[j * bs + b]
 
 
 @njit(cache=True)
@@ -158,18 +170,19 @@ def mass_inverse(R, x, out, inv_w, gamma, added, has_added):
 
 
 @njit(cache=True)
-def cable_rhs(x, out, W, n, R, R2, fa, ca, fb, cb, shared, viscous, inv_w, gam, added, has_a):
+def cable_rhs(x, out, W, n, R, R2, F, F2, fa, ca, fb, cb, shared, viscous, iw, gam, added, has_a):
     """The whole cable right-hand side: W[:n] = x, the residual of form a (and, for a
-    visco-elastic law, q_t into W[n:2n] and then form b), then M⁻¹R into ``out``."""
+    visco-elastic law, q_t into W[n:2n] and then form b), then M⁻¹R into ``out``; the
+    boundary fluxes of the exterior-facet integrals into F (form a) and F2 (form b)."""
     dm, gdm, gx, vdm, bs, fperm = shared
     W[:n] = x
     R[:] = 0.0
-    assemble(R, fa[0], fa[1], fa[2], fa[3], fa[4], ca, W, dm, gdm, gx, vdm, bs, fperm)
+    assemble(R, F, fa[0], fa[1], fa[2], fa[3], fa[4], ca, W, dm, gdm, gx, vdm, bs, fperm)
     if viscous:
-        for i in range(inv_w.shape[0]):
+        for i in range(iw.shape[0]):
             for c in range(6, 9):
-                W[n + 9 * i + c] = R[9 * i + c] * inv_w[i]
+                W[n + 9 * i + c] = R[9 * i + c] * iw[i]
         R2[:] = 0.0
-        assemble(R2, fb[0], fb[1], fb[2], fb[3], fb[4], cb, W, dm, gdm, gx, vdm, bs, fperm)
+        assemble(R2, F2, fb[0], fb[1], fb[2], fb[3], fb[4], cb, W, dm, gdm, gx, vdm, bs, fperm)
         R += R2
-    mass_inverse(R, x, out, inv_w, gam, added, has_a)
+    mass_inverse(R, x, out, iw, gam, added, has_a)

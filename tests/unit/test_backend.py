@@ -1,0 +1,147 @@
+"""The compiled backend against DOLFINx's assembler: same right-hand side, same end forces,
+and a new term reaches both with no other edit."""
+
+import numpy as np
+import pytest
+import ufl
+
+from fem_mooring import terms
+from fem_mooring.backend import make_rhs
+from fem_mooring.errors import SceneError
+from fem_mooring.laws import make_law
+from fem_mooring.line import EndSpec, LineSpec
+from fem_mooring.system import CableSystem, Environment
+from tests.helpers import POLYESTER
+
+TOL = 1e-12
+
+
+def _line(terms_, law, elements=3, end=None):
+    end = end or EndSpec("force", force=np.array([3e4, 0.0, 1e4]))
+    return LineSpec(
+        "l",
+        30.0,
+        elements,
+        law,
+        4.9,
+        0.08,
+        1362.0,
+        terms_,
+        EndSpec("fixed", np.array([0.0, 0.0, -20.0])),
+        end,
+    )
+
+
+def _state(s, seed=0):
+    """A smooth, non-uniform state: taut, moving, every integral contributes."""
+    rng = np.random.default_rng(seed)
+    X = np.zeros((s.n_nodes, 9))
+    sn = s.lines[0].s_nodes.ravel()
+    nodes = s.line_nodes[0].ravel()
+    X[nodes, 0] = 1.01 * sn
+    X[nodes, 2] = -20.0 + 0.1 * np.sin(sn / 5.0)
+    X[nodes, 3:6] = 0.3 * rng.standard_normal((nodes.size, 3))
+    X[nodes, 6] = 1.01 + 0.002 * rng.standard_normal(nodes.size)
+    X[nodes, 8] = 0.01 * np.cos(sn / 5.0)
+    return X.ravel()
+
+
+def _both(s, x, t=0.7):
+    out = []
+    for name in ("dolfinx", "compiled"):
+        b = make_rhs(name, s)
+        s.udot.x.array[:] = 0.0  # a force end's flux reads the q_t of the previous call
+        s.update_time(t)
+        o = np.zeros(s.size)
+        b.rhs(x, o)
+        out.append(o)
+    return out
+
+
+def _rel(a, b):
+    return np.max(np.abs(a - b)) / np.max(np.abs(a))
+
+
+@pytest.mark.parametrize(
+    "law",
+    [make_law("linear", EA=1e6), make_law("polynomial", coefficients=POLYESTER, damping=2.38e3)],
+    ids=["elastic", "viscoelastic"],
+)
+def test_compiled_rhs_equals_dolfinx(law):
+    s = CableSystem(
+        [_line({"gravity": {}, "added_mass": {"cmn": 1.0}, "drag": {"cdn": 1.0, "cdt": 0.1}}, law)],
+        degree=2,
+        env=Environment(depth=90.0),
+    )
+    x = _state(s)
+    a, b = _both(s, x)
+    assert np.max(np.abs(a)) > 0.0
+    assert _rel(a, b) < TOL
+
+
+class _Throwaway(terms.Term):
+    """A made-up force, nonlinear in the state and the time: k t (v × q)."""
+
+    name = "throwaway"
+
+    def __init__(self, k):
+        self.k = k
+
+    def force(self, st):
+        return self.k * st.t * ufl.cross(st.v, st.q)
+
+
+def test_new_term_reaches_both_paths(monkeypatch):
+    monkeypatch.setitem(terms._CLASSES, "throwaway", _Throwaway)
+    law = make_law("linear", EA=1e6)
+    base = {"gravity": {}}
+    plain = CableSystem([_line(base, law)], degree=2)
+    extra = CableSystem([_line({**base, "throwaway": {"k": 40.0}}, law)], degree=2)
+    x = _state(plain)
+    d0, c0 = _both(plain, x)
+    d1, c1 = _both(extra, x)
+    delta_d, delta_c = d1 - d0, c1 - c0
+    assert np.max(np.abs(delta_d)) > 1e-3 * np.max(np.abs(d0))  # the term is in the form
+    assert _rel(delta_d, delta_c) < 1e-10
+
+
+def test_compiled_end_force_is_the_flux_at_the_end():
+    law = make_law("polynomial", coefficients=POLYESTER, damping=2.38e3)
+    spec = _line({"gravity": {}}, law, end=EndSpec("motion", np.array([30.3, 0.0, -20.0])))
+    s = CableSystem([spec], degree=3)
+    x = _state(s)
+    comp = make_rhs("compiled", s)
+    s.update_time(0.3)
+    comp.rhs(x, np.zeros(s.size))
+    for which in (0, 1):
+        ref = s.end_force(0, which, x)
+        assert np.max(np.abs(comp.end_force(0, which, x) - ref)) < TOL * np.max(np.abs(ref))
+
+
+def test_scene_backend_is_validated():
+    import tomllib
+
+    from fem_mooring.scene import parse
+    from tests.helpers import CASES
+
+    data = tomllib.loads((CASES / "line2_cyclic.toml").read_text())
+    assert parse(data).time.backend is None
+    data["time"]["backend"] = "compiled"
+    assert parse(data).time.backend == "compiled"
+    data["time"]["backend"] = "fast"
+    with pytest.raises(SceneError, match="time.backend"):
+        parse(data)
+
+
+def test_compiled_backend_refuses_an_implicit_scheme():
+    import tomllib
+
+    from fem_mooring.runner import prepare
+    from fem_mooring.scene import parse
+    from tests.helpers import CASES
+
+    data = tomllib.loads((CASES / "line2_cyclic.toml").read_text())
+    data["time"].update(backend="compiled", ts_type="bdf", dt=0.01)
+    data["lines"][0]["elements"] = 2
+    with pytest.raises(SceneError, match="time.backend.*dolfinx"):
+        prepare(parse(data))
