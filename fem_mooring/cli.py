@@ -8,6 +8,7 @@
                            [--temporal] [--json PATH]
     fem-mooring verify extremes [--fast] [--only TEXT] [--json PATH] [--markdown PATH]
     fem-mooring bench cable [--quick] [--json PATH]
+    fem-mooring bench rhs [--scenes A,B] [--rounds 5] [--json PATH]
     fem-mooring bench trade [--periods 5,4] [--repeats 3] [--quick] [--json PATH] [--resume]
 
 PETSc options (single dash: ``-ts_type bdf -ts_dt 0.01 -snes_monitor``) pass through to
@@ -115,6 +116,10 @@ def _parser() -> argparse.ArgumentParser:
     c = bs.add_parser("cable", help="Line 2 alone, cyclic fairlead, 50 s")
     c.add_argument("--quick", action="store_true")
     c.add_argument("--json", type=Path, default=None)
+    r = bs.add_parser("rhs", help="right-hand side and explicit step per backend")
+    r.add_argument("--scenes", default="leg_D0_cyclic.toml,line2_cyclic.toml")
+    r.add_argument("--rounds", type=int, default=5)
+    r.add_argument("--json", type=Path, default=None)
     t = bs.add_parser("trade", help="work-precision of the seed leg, side by side with MoorDyn")
     t.add_argument("--periods", default="5,4", help="fairlead periods T_p [s]")
     t.add_argument("--repeats", type=int, default=3, help="timed runs per configuration")
@@ -291,6 +296,12 @@ def _extremes(args) -> int:
 
 
 def _bench(args) -> int:
+    if args.bench == "rhs":
+        from verification import bench_rhs
+
+        _quiet()
+        argv = ["--scenes", args.scenes, "--rounds", str(args.rounds)]
+        return bench_rhs.main(argv + (["--json", str(args.json)] if args.json else [])) or 0
     if args.bench == "trade":
         from verification import bench_trade
 

@@ -95,7 +95,7 @@ class _Store:
     def allocate(self) -> None:
         self.W = np.concatenate([f.x.array for f in self.funcs])
         self.dm = np.concatenate(self.dofmaps).astype(np.int32)
-        self.extra = [(self._layout[id(f)][0], f) for f in self.funcs[2:]]
+        self.extra = [(self._layout[id(f)][0], f.x.array) for f in self.funcs[2:]]
 
 
 def _refuse(what: str) -> SceneError:
@@ -138,6 +138,8 @@ class CompiledRHS:
         self.R = np.zeros(self.n)
         self.R2 = np.zeros(self.n)
         self.viscous = len(self.forms) == 2
+        # views of the fields' values (DOLFINx keeps their memory for the object's life)
+        self._u, self._udot = s.u.x.array, s.udot.x.array
         self.mass = (
             s._inv_w,
             s.node_gamma,
@@ -147,15 +149,11 @@ class CompiledRHS:
 
     def rhs(self, x: np.ndarray, out: np.ndarray) -> np.ndarray:
         """Explicit right-hand side into ``out`` (the system's time is already set)."""
-        s, st = self.system, self.store
-        n = self.n
-        W = st.W
-        W[n : 2 * n] = s.udot.x.array
-        for off, f in st.extra:
-            a = f.x.array
+        st, n, W = self.store, self.n, self.store.W
+        W[n : 2 * n] = self._udot
+        for off, a in st.extra:
             W[off : off + a.size] = a
-        fa = self.forms[0]
-        fb = self.forms[-1]
+        fa, fb = self.forms[0], self.forms[-1]
         self.loops.cable_rhs(
             x,
             out,
@@ -173,9 +171,9 @@ class CompiledRHS:
             self.viscous,
             *self.mass,
         )
-        s.u.x.array[:] = x
+        self._u[:] = x
         if self.viscous:
-            s.udot.x.array[:] = W[n : 2 * n]
+            self._udot[:] = W[n : 2 * n]
         return out
 
     def end_force(self, k: int, which: int, x: np.ndarray) -> np.ndarray:

@@ -145,3 +145,18 @@ def test_compiled_backend_refuses_an_implicit_scheme():
     data["lines"][0]["elements"] = 2
     with pytest.raises(SceneError, match="time.backend.*dolfinx"):
         prepare(parse(data))
+
+
+def test_compiled_rhs_with_shock_capturing():
+    """A further coefficient (the element viscosity ν, a DG0 function) is gathered too."""
+    from fem_mooring.viscosity import ViscositySpec
+
+    law = make_law("polynomial", coefficients=POLYESTER, damping=2.38e3)
+    s = CableSystem([_line({"gravity": {}}, law, elements=4)], degree=2, viscosity=ViscositySpec())
+    x = _state(s, seed=3)
+    s.shock.nu.x.array[:] = np.linspace(0.5, 2.0, s.shock.nu.x.array.size)  # ν ≠ 0 everywhere
+    a, b = _both(s, x)
+    s.shock.nu.x.array[:] = 0.0
+    c, _ = _both(s, x)
+    assert _rel(a, c) > 1e-6  # ν is in the form
+    assert _rel(a, b) < TOL

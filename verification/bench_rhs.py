@@ -1,0 +1,172 @@
+"""Cost of the explicit right-hand side and of an explicit step, per backend.
+
+For each scene (default: the seed leg ``cases/leg_D0_cyclic.toml`` and Line 2 alone,
+``cases/line2_cyclic.toml``) the statics is solved once; then, for each backend of
+:mod:`fem_mooring.backend`, in the same invocation and interleaved round by round:
+
+* ``rhs``: the whole right-hand side the TS calls (coupled lines and bodies for the leg)
+  at the static state, ``--calls`` calls per round;
+* ``step``: the integrator (the scene's TS type, CFL control and guards) from the static
+  state over ``--window`` seconds of simulated time, steps counted.
+
+Wall time (``perf_counter``) and CPU time (``process_time``) are both recorded; the
+table shows medians over ``--rounds`` rounds and the ratio of the medians.  The largest
+relative difference of the two backends' right-hand sides at that state is recorded
+too.  The first call of the compiled backend (numba compilation or its cache load) is
+timed separately as ``first_call_s``.
+
+Usage: ``fem-mooring bench rhs [--scenes A,B] [--rounds 5] [--json PATH]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+try:
+    import fem_mooring  # noqa: F401
+except ImportError:  # running from a source checkout without installation
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from fem_mooring import runner
+from fem_mooring.backend import BACKENDS
+from fem_mooring.scene import load
+
+ROOT = Path(__file__).resolve().parents[1]
+SCENES = ("leg_D0_cyclic.toml", "line2_cyclic.toml")
+
+
+def _clock():
+    return time.perf_counter(), time.process_time()
+
+
+def _since(t0) -> tuple[float, float]:
+    w, c = _clock()
+    return w - t0[0], c - t0[1]
+
+
+def prepare(path: Path) -> dict:
+    """Both backends' prepared scenes and the static state (solved once)."""
+    preps = {b: runner.prepare(load(path, [f"time.backend={b!r}"])) for b in BACKENDS}
+    x0 = runner.initial_state(preps["dolfinx"], log=lambda *a: None)
+    return {"preps": preps, "x0": x0}
+
+
+def first_call(prep, x0) -> float:
+    out = np.zeros(prep.dynamic.size)
+    t0 = time.perf_counter()
+    prep.dynamic.rhs(0.0, x0, out)
+    return time.perf_counter() - t0
+
+
+def time_rhs(prep, x0, calls: int) -> tuple[float, float]:
+    """(wall, CPU) per right-hand side [s] over ``calls`` calls."""
+    out = np.zeros(prep.dynamic.size)
+    f = prep.dynamic.rhs
+    t0 = _clock()
+    for i in range(calls):
+        f(1e-3 * i, x0, out)
+    w, c = _since(t0)
+    return w / calls, c / calls
+
+
+def time_steps(prep, x0, window: float) -> tuple[float, float, int]:
+    """(wall, CPU) per step [s] and steps over ``window`` seconds from ``x0``."""
+    integ = prep.integ
+    integ.step_count = integ.rhs_calls = 0
+    t0 = _clock()
+    integ.run(x0, 0.0, [window])
+    w, c = _since(t0)
+    n = max(integ.step_count, 1)
+    return w / n, c / n, integ.step_count
+
+
+def rhs_difference(preps, x0) -> float:
+    outs = []
+    for b in BACKENDS:
+        o = np.zeros(preps[b].dynamic.size)
+        preps[b].dynamic.rhs(0.37, x0, o)
+        outs.append(o)
+    a, b = outs
+    return float(np.max(np.abs(a - b)) / np.max(np.abs(a)))
+
+
+def bench_scene(path: Path, rounds: int, calls: int, window: float, log=print) -> dict:
+    d = prepare(path)
+    preps, x0 = d["preps"], d["x0"]
+    rec = {"scene": path.name, "dofs": int(preps["dolfinx"].dynamic.size), "window_s": window}
+    rec["first_call_s"] = {b: first_call(preps[b], x0) for b in BACKENDS}
+    rec["rhs_max_rel_diff"] = rhs_difference(preps, x0)
+    raw = {b: {"rhs_wall": [], "rhs_cpu": [], "step_wall": [], "step_cpu": []} for b in BACKENDS}
+    for r in range(rounds):
+        for b in BACKENDS if r % 2 == 0 else BACKENDS[::-1]:
+            w, c = time_rhs(preps[b], x0, calls)
+            raw[b]["rhs_wall"].append(w)
+            raw[b]["rhs_cpu"].append(c)
+            w, c, steps = time_steps(preps[b], x0, window)
+            raw[b]["step_wall"].append(w)
+            raw[b]["step_cpu"].append(c)
+            raw[b]["steps"] = steps
+        log(f"  {path.name}: round {r + 1}/{rounds}")
+    rec["raw"] = raw
+    rec["median_us"] = {
+        b: {k: 1e6 * float(np.median(v)) for k, v in raw[b].items() if k != "steps"}
+        for b in BACKENDS
+    }
+    rec["steps"] = {b: raw[b]["steps"] for b in BACKENDS}
+    return rec
+
+
+def format_table(records: list[dict]) -> str:
+    rows = [
+        "| scene | dofs | quantity | dolfinx wall [µs] | dolfinx CPU [µs] | compiled wall [µs] "
+        "| compiled CPU [µs] | ratio (wall) |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for r in records:
+        m = r["median_us"]
+        for q, label in (("rhs", "right-hand side"), ("step", "explicit step")):
+            d, c = m["dolfinx"], m["compiled"]
+            ratio = d[f"{q}_wall"] / c[f"{q}_wall"]
+            rows.append(
+                f"| {r['scene']} | {r['dofs']} | {label} | {d[f'{q}_wall']:.0f} | "
+                f"{d[f'{q}_cpu']:.0f} | {c[f'{q}_wall']:.0f} | {c[f'{q}_cpu']:.0f} | "
+                f"{ratio:.1f}× |"
+            )
+    notes = [
+        f"- {r['scene']}: RHS max relative difference {r['rhs_max_rel_diff']:.1e}; "
+        f"compiled first call {r['first_call_s']['compiled']:.2f} s; "
+        f"{r['steps']['dolfinx']} steps per window of {r['window_s']} s"
+        for r in records
+    ]
+    return "\n".join(rows + [""] + notes)
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="bench_rhs", description=__doc__.split("\n")[0])
+    ap.add_argument("--scenes", default=",".join(SCENES))
+    ap.add_argument("--rounds", type=int, default=5)
+    ap.add_argument("--calls", type=int, default=500)
+    ap.add_argument("--window", type=float, default=0.5, help="simulated time per step run [s]")
+    ap.add_argument("--json", type=Path, default=None)
+    args = ap.parse_args(argv)
+    records = []
+    for name in args.scenes.split(","):
+        p = Path(name) if Path(name).exists() else ROOT / "cases" / name
+        records.append(bench_scene(p, args.rounds, args.calls, args.window))
+    table = format_table(records)
+    print(table)
+    if args.json:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(json.dumps({"records": records}, indent=1))
+        args.json.with_suffix(".md").write_text(table + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
