@@ -123,7 +123,17 @@ class CompiledRHS:
             raise SceneError(
                 "time.backend", f"'compiled' needs numba ({exc}); set time.backend = \"dolfinx\""
             ) from None
-        self.system = s = system
+        self.system = system
+        self._source = None
+        self._sync()
+
+    def _sync(self) -> None:
+        """Read the system's forms (again when they were rebuilt, e.g. a line's terms
+        changed)."""
+        s = self.system
+        if self._source is s.explicit_forms:
+            return
+        self._source = s.explicit_forms
         self.store = _Store(s)
         try:
             self.forms = [_FormData(c, f, self.store) for c, f in s.explicit_forms]
@@ -149,6 +159,7 @@ class CompiledRHS:
 
     def rhs(self, x: np.ndarray, out: np.ndarray) -> np.ndarray:
         """Explicit right-hand side into ``out`` (the system's time is already set)."""
+        self._sync()
         st, n, W = self.store, self.n, self.store.W
         W[n : 2 * n] = self._udot
         for off, a in st.extra:

@@ -18,13 +18,23 @@ class DolfinxRHS:
     name = "dolfinx"
 
     def __init__(self, system):
-        self.system = s = system
+        self.system = system
+        self._source = None
+        self._sync()
+
+    def _sync(self) -> None:
+        """Follow the system's forms (rebuilt when a line's terms change)."""
+        s = self.system
+        if self._source is s.explicit_forms:
+            return
+        self._source = s.explicit_forms
         self.forms = [c for c, _ in s.explicit_forms]
         self.b = compat.create_vector(self.forms[0])
         self.b2 = compat.create_vector(self.forms[0])
 
     def rhs(self, x: np.ndarray, out: np.ndarray) -> np.ndarray:
         """Explicit right-hand side into ``out`` (the system's time is already set)."""
+        self._sync()
         s = self.system
         s.u.x.array[:] = x
         if len(self.forms) == 2:  # visco-elastic: q_t first, it enters the tension

@@ -160,3 +160,18 @@ def test_compiled_rhs_with_shock_capturing():
     c, _ = _both(s, x)
     assert _rel(a, c) > 1e-6  # ν is in the form
     assert _rel(a, b) < TOL
+
+
+@pytest.mark.parametrize("backend", ["dolfinx", "compiled"])
+def test_backend_follows_rebuilt_forms(backend):
+    """A system whose forms are rebuilt (a term dropped) is evaluated with the new forms."""
+    law = make_law("linear", EA=1e6)
+    s = CableSystem([_line({"gravity": {}}, law)], degree=2, backend=backend)
+    x = _state(s)
+    before = s.rhs(0.2, x, np.zeros(s.size)).copy()
+    s.lines[0].terms = []
+    s._build_forms()
+    after = s.rhs(0.2, x, np.zeros(s.size))
+    plain = CableSystem([_line({}, law)], degree=2, backend=backend)
+    assert _rel(before, after) > 1e-6
+    assert _rel(plain.rhs(0.2, x, np.zeros(s.size)), after) < TOL
