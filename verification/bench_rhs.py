@@ -125,18 +125,19 @@ def bench_scene(path: Path, rounds: int, calls: int, window: float, log=print) -
 def format_table(records: list[dict]) -> str:
     rows = [
         "| scene | dofs | quantity | dolfinx wall [µs] | dolfinx CPU [µs] | compiled wall [µs] "
-        "| compiled CPU [µs] | ratio (wall) |",
-        "|---|---|---|---|---|---|---|---|",
+        "| compiled CPU [µs] | ratio wall | ratio CPU |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     for r in records:
         m = r["median_us"]
         for q, label in (("rhs", "right-hand side"), ("step", "explicit step")):
             d, c = m["dolfinx"], m["compiled"]
-            ratio = d[f"{q}_wall"] / c[f"{q}_wall"]
+            rw = d[f"{q}_wall"] / c[f"{q}_wall"]
+            rc = d[f"{q}_cpu"] / c[f"{q}_cpu"]
             rows.append(
                 f"| {r['scene']} | {r['dofs']} | {label} | {d[f'{q}_wall']:.0f} | "
                 f"{d[f'{q}_cpu']:.0f} | {c[f'{q}_wall']:.0f} | {c[f'{q}_cpu']:.0f} | "
-                f"{ratio:.1f}× |"
+                f"{rw:.1f}× | {rc:.1f}× |"
             )
     notes = [
         f"- {r['scene']}: RHS max relative difference {r['rhs_max_rel_diff']:.1e}; "
