@@ -69,7 +69,6 @@ class _Store:
         self.system = system
         self.funcs = [system.u, system.udot]
         self.dofmaps: list[np.ndarray] = []
-        self._dm_offset: dict[int, int] = {}
         self._layout: dict[int, tuple] = {}
         for f in self.funcs:
             self.entry(f)
