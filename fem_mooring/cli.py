@@ -4,7 +4,7 @@
                     [--json] [--quiet] [--verbose] [--allow-unused-options] [PETSc options]
     fem-mooring check SCENE.toml [--set key=value ...] [--no-build] [PETSc options]
     fem-mooring sweep SCENE.toml --grid key=v1,v2 [--grid ...] --workers N --out DIR
-    fem-mooring verify mms|extremes ...     fem-mooring bench cable|trade ...
+    fem-mooring verify mms|extremes ...     fem-mooring bench cable|rhs|trade ...
     fem-mooring --version
 
 PETSc options (single dash: ``-ts_type bdf -ts_dt 0.01 -snes_monitor``) are validated on
@@ -256,6 +256,12 @@ def _extremes(args) -> int:
 
 
 def _bench(args) -> int:
+    if args.bench == "rhs":
+        from verification import bench_rhs
+
+        _quiet()
+        argv = ["--scenes", args.scenes, "--rounds", str(args.rounds)]
+        return bench_rhs.main(argv + (["--json", str(args.json)] if args.json else [])) or 0
     if args.bench == "trade":
         from verification import bench_trade
 

@@ -16,6 +16,7 @@ EXAMPLES = {
     "extremes": "fem-mooring verify extremes --fast --json results/extremes.json",
     "bench": "fem-mooring bench cable --quick",
     "cable": "fem-mooring bench cable --quick --json results/bench_cable.json",
+    "rhs": "fem-mooring bench rhs --rounds 5 --json results/bench_rhs.json",
     "trade": "fem-mooring bench trade --periods 5 --quick --json results/bench_trade.json",
     "identify": "fem-mooring identify results/reproduction/envelope/buoy=D0_period=*/results.h5 "
     "--model quad --periods 4..10 --json results/identify.json",
@@ -269,6 +270,26 @@ def _bench(sub, common) -> None:
         type=Path,
         default=None,
         help="write the results to this file, e.g. --json results/bench_cable.json",
+    )
+    r = _sub(
+        bs,
+        "rhs",
+        "right-hand side and explicit step per backend",
+        "Median wall and CPU time of one coupled right-hand side and one explicit step, "
+        "for each evaluation backend (time.backend; docs/performance.md).",
+        [common],
+    )
+    r.add_argument(
+        "--scenes",
+        default="leg_D0_cyclic.toml,line2_cyclic.toml",
+        help="scene files under cases/, e.g. --scenes leg_D0_cyclic.toml",
+    )
+    r.add_argument("--rounds", type=int, default=5, help="timed rounds, e.g. --rounds 5")
+    r.add_argument(
+        "--json",
+        type=Path,
+        default=None,
+        help="write the results to this file, e.g. --json results/bench_rhs.json",
     )
     t = _sub(
         bs,

@@ -22,6 +22,7 @@ from buoy.inertia import INERTIA_FORMS
 
 from . import initial as initial_state
 from . import motions
+from .backend import BACKENDS
 from .ends import fixed_motion
 from .errors import SceneError
 from .fluid import Fluid
@@ -85,6 +86,9 @@ class TimeSpec:
         jacobian_lag: implicit types keep a Jacobian (and its LU factors) for up to this
             many steps while Newton converges in two iterations [steps]; 1 (default)
             builds a fresh one at every Newton iteration (``docs/performance.md``).
+        backend: how the explicit right-hand side is evaluated (:mod:`fem_mooring.backend`):
+            ``"dolfinx"`` or ``"compiled"``; None (unset) takes
+            :data:`fem_mooring.backend.DEFAULT`.
     """
 
     t_end: float
@@ -95,6 +99,7 @@ class TimeSpec:
     petsc: dict = field(default_factory=dict)
     force_cfl: bool = False
     jacobian_lag: int = 1
+    backend: str | None = None
 
 
 @dataclass(frozen=True)
@@ -446,6 +451,7 @@ def _time(d: Any, period: float | None = None) -> TimeSpec:
             "petsc",
             "force_cfl",
             "jacobian_lag",
+            "backend",
         },
     )
     if "periods" in d:
@@ -473,6 +479,7 @@ def _time(d: Any, period: float | None = None) -> TimeSpec:
         petsc={k: str(v) for k, v in petsc.items()},
         force_cfl=force,
         jacobian_lag=_num(d, "jacobian_lag", "time", 1, 10000, 1, integer=True),
+        backend=_str(d, "backend", "time", BACKENDS, default=None),
     )
 
 
