@@ -259,7 +259,6 @@ def _bench(args) -> int:
     if args.bench == "rhs":
         from verification import bench_rhs
 
-        _quiet()
         argv = ["--scenes", args.scenes, "--rounds", str(args.rounds)]
         return bench_rhs.main(argv + (["--json", str(args.json)] if args.json else [])) or 0
     if args.bench == "trade":
