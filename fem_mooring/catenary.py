@@ -258,17 +258,15 @@ class Placed:
 
     Attributes:
         catenary: the solution in its plane, from the end at s = 0 of that solution.
-        origin: that end's position [m].  e_h: the horizontal unit vector towards the other
-            end.  reversed: whether the solution runs from B to A (s ↦ L − s).
-        sink: depth of the grounded part below the seabed [m] (a penalty contact's
-            static penetration).
+        origin: that end's position [m] (a grounded line: on its resting level).
+        e_h: the horizontal unit vector towards the other end.  reversed: whether the
+            solution runs from B to A (s ↦ L − s).
     """
 
     catenary: Catenary
     origin: np.ndarray
     e_h: np.ndarray
     reversed: bool = False
-    sink: float = 0.0
 
     def _s(self, s):
         s = np.asarray(s, float)
@@ -279,7 +277,6 @@ class Placed:
         c = self.catenary
         sc = self._s(s)
         x, z = c.position(sc)
-        z = np.where(sc < c.grounded_length, z - self.sink, z)
         return self.origin + np.outer(x, self.e_h) + np.outer(z, (0.0, 0.0, 1.0))
 
     def strain_vector(self, s) -> np.ndarray:
@@ -307,14 +304,16 @@ def between(
 ) -> Placed:
     """The elastic catenary from A (s = 0) to B (s = L).
 
-    With a seabed (``seabed_z``), a line whose lower end lies on it is solved with a
-    grounded length (:func:`grounded`) when the suspended solution would leave that end
-    downwards (V < 0 there, i.e. below the seabed); otherwise it is suspended.
+    With a seabed (``seabed_z``), a line whose lower end lies on it (or below it) is solved
+    with a grounded length (:func:`grounded`) when the suspended solution would leave that
+    end downwards (V < 0 there, i.e. below the seabed); otherwise it is suspended.  The
+    grounded part lies at ``seabed_z − sink`` and the rise is measured from there.
 
     Args:
         A, B: end positions [m].  length: L [m].  weight: w [N/m].  EA: [N].
         seabed_z: seabed height [m], or None for no contact.
-        sink: depth of a grounded part below ``seabed_z`` [m].
+        sink: depth of a grounded part below ``seabed_z`` [m] (the static penetration
+            w/(k_b d) of a penalty contact).
 
     Raises:
         ValueError: ends on one vertical, or no tensioned equilibrium (see :func:`grounded`).
@@ -329,10 +328,12 @@ def between(
         raise ValueError("catenary: the ends are on one vertical")
     e_h = dh / X
     cat = suspended(length, weight, EA, X, float(d[2]))
-    on_bed = seabed_z is not None and abs(lo[2] - seabed_z) <= 1e-6 * max(abs(seabed_z), 1.0)
-    if on_bed and cat.V0 < 0.0:
-        cat = grounded(length, weight, EA, X, float(d[2]))
-    return Placed(cat, lo, e_h, reversed=bool(rev), sink=sink)
+    if seabed_z is not None and lo[2] <= seabed_z + 1e-6 * max(abs(seabed_z), 1.0):
+        if cat.V0 < 0.0:  # it would leave the seabed downwards: part of it rests there
+            base = seabed_z - sink
+            cat = grounded(length, weight, EA, X, float(hi[2] - base))
+            lo = np.array([lo[0], lo[1], base])
+    return Placed(cat, lo, e_h, reversed=bool(rev))
 
 
 __all__ = ["LOG_TOL", "TOL", "Catenary", "Placed", "between", "grounded", "suspended"]

@@ -214,6 +214,25 @@ def _shape(A, B, L, s, depth, seabed):
     return r, q
 
 
+def static_end_tension(system, k: int, which: int, x: np.ndarray) -> np.ndarray:
+    """Tension vector [N] along increasing s at an end of line k in a static state ``x``:
+    the static numerical flux T̂ with T̂ n = T q/|q| n + η (r_b − r) (the end's reaction).
+
+    Its horizontal part and z component are what the closed-form catenary gives at that
+    end.  The flux converges faster than the trace T q/|q| alone: for a stiff line
+    (EA/T ≫ 1) the trace's strain carries the shape error of q times EA.
+    """
+    line = system.lines[k]
+    val = system.end_values(k, which, x)
+    r, q = val[0:3], val[6:9]
+    stretch = float(np.linalg.norm(q))
+    tv = float(line.spec.law.tension_np(stretch - 1.0)) / stretch * q
+    eta = line.spec.law.reference_stiffness * (system.degree + 1) ** 2 / line.h
+    rb = np.asarray(line.ends[which].position.value, float)
+    n = -1.0 if which == 0 else 1.0
+    return (tv * n + eta * (rb - r)) * n
+
+
 DIRECT_MAX_IT = 10
 """Newton iterations allowed from the catenary guess before the stiffness continuation."""
 SOFT_STRAIN = 0.01

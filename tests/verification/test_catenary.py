@@ -1,0 +1,198 @@
+"""Static solves of slack and taut lines against the closed-form elastic catenary.
+
+Two families of slack ratios L/chord, each a line between two fixed points (P = 3):
+
+* suspended (no seabed term): the rope of ``cases/catenary_slack.toml`` (γ0 = 90 kg/m,
+  d = 0.3 m, EA = 3e8 N) from (0, 0, −90) to (150, 0, −20), L/chord = 1.0 … 2.0;
+* grounded: the chain of ``cases/catenary_seabed.toml`` (γ0 = 126 kg/m, d = 0.144 m,
+  EA = 1e8 N) from an anchor on its resting level on the seabed (depth 90 m, the penalty
+  contact's static penetration w/(k_b d) = 2.5 mm below it) to (100, 0, 0),
+  L/chord = 1.0 … 1.3.  A tensioned grounded equilibrium needs X > L − Z, here
+  L/chord < 1.41.
+
+Each asserts the horizontal and vertical tension components at both ends, taken from the
+static flux (:func:`fem_mooring.statics.static_end_tension`), against
+:mod:`fem_mooring.catenary`, and a bound on the Newton iterations.  The closed forms are
+checked first against the end conditions, the catenary ODE, the independent
+:func:`verification.analytic.elastic_catenary` and MoorPy.
+
+Measured (DOLFINx 0.5.2, PETSc 3.18), relative to the largest end tension; Newton
+iterations of all stages (stiffness continuation steps in brackets):
+
+    suspended, N = 24   L/chord 1.00  1.25  1.50  1.75  2.00
+      iterations                  1     3     3     4    20 (2)
+      error                  4.4e-10 3.1e-7 8.6e-7 2.1e-6 5.4e-6
+    suspended, N = 12    iterations 1, 4, 31 (3), 45 (2), 50 (2); error ≤ 7.2e-5
+    L/chord = 1.5, N = 12/24/48: error 2.4e-5, 8.6e-7, 5.6e-8
+    grounded, N = 24    L/chord 1.00  1.10  1.20  1.30
+      iterations                  1     3     6    43 (1)
+      error                  1.1e-10 5.1e-5 2.1e-4 1.1e-3
+    L/chord = 1.1, N = 12/24/48: error 1.2e-3, 5.1e-5, 1.5e-5
+
+The grounded error is limited by the touchdown point inside an element (a kink of the
+tangent's derivative) and, on fine meshes, by the penalty contact's transition length
+(H/(k_b d))^½ ≈ 0.2–0.3 m, which the rigid-seabed closed form does not have.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from fem_mooring import catenary
+from fem_mooring.laws import make_law
+from fem_mooring.line import EndSpec, LineSpec
+from fem_mooring.statics import StaticSolver, catenary_of, static_end_tension
+from fem_mooring.system import CableSystem, Environment
+from verification.analytic import elastic_catenary
+
+ROPE = {"gamma0": 90.0, "diameter": 0.3, "ea": 3e8}
+CHAIN = {"gamma0": 126.0, "diameter": 0.144, "ea": 1e8}
+KB = 3e6  # seabed stiffness k_b [Pa/m] (the default)
+DEPTH = 90.0
+MAX_ITERATIONS = 60  # Newton iterations of one static solve, all stages
+SUSPENDED = (1.0, 1.25, 1.5, 1.75, 2.0)
+GROUNDED = (1.0, 1.1, 1.2, 1.3)
+
+
+def weight(m) -> float:
+    """Submerged weight w [N/m] of a material whose volume is π d²/4 per metre."""
+    return 9.81 * (m["gamma0"] - 1025.0 * math.pi * m["diameter"] ** 2 / 4.0)
+
+
+def ends(grounded: bool):
+    """(A, B) [m] of a family."""
+    if grounded:
+        sink = weight(CHAIN) / (KB * CHAIN["diameter"])
+        return np.array([0.0, 0.0, -DEPTH - sink]), np.array([100.0, 0.0, 0.0])
+    return np.array([0.0, 0.0, -90.0]), np.array([150.0, 0.0, -20.0])
+
+
+def static_line(ratio: float, elements: int, grounded: bool, degree: int = 3):
+    """Solve the statics of one member of a family: (system, solver, state, catenary)."""
+    m = CHAIN if grounded else ROPE
+    A, B = ends(grounded)
+    terms = {"gravity": {}}
+    if grounded:
+        terms["seabed"] = {"stiffness": KB, "damping": 3e5, "friction": 0.0, "velocity_scale": 0.01}
+    d, g0 = m["diameter"], m["gamma0"]
+    spec = LineSpec(
+        "line",
+        ratio * float(np.linalg.norm(B - A)),
+        elements,
+        make_law("linear", EA=m["ea"]),
+        g0,
+        d,
+        g0 / (math.pi * d**2 / 4.0),
+        terms,
+        EndSpec("fixed", A),
+        EndSpec("fixed", B),
+    )
+    env = Environment(g=9.81, rho=1025.0, depth=DEPTH if grounded else 200.0)
+    system = CableSystem([spec], degree=degree, env=env)
+    solver = StaticSolver(system)
+    x = solver.solve()
+    return system, solver, x, catenary_of(system, system.lines[0])
+
+
+def tension_error(system, x, placed) -> float:
+    """Largest error of (H, V) at both ends over the largest end tension [-]."""
+    L = system.lines[0].spec.length
+    ref = placed.tension_vector(np.array([0.0, L]))
+    err = [np.abs(static_end_tension(system, 0, w, x) - ref[w])[[0, 2]].max() for w in (0, 1)]
+    return max(err) / float(np.linalg.norm(ref, axis=1).max())
+
+
+# ------------------------------------------------------------------ closed forms -------
+
+
+@pytest.mark.parametrize("ratio", [0.999, 1.0, 1.1, 1.5, 2.0, 4.0])
+def test_suspended_closed_form(ratio):
+    """End conditions to 1e-9 m and dx/ds = H/T + H/EA, dz/ds = V/T + V/EA at mid-span."""
+    w, EA, X, Z = weight(ROPE), ROPE["ea"], 150.0, 70.0
+    L = ratio * math.hypot(X, Z)
+    c = catenary.suspended(L, w, EA, X, Z)
+    x, z = c.position(np.array([L]))
+    assert abs(x[0] - X) < 1e-9 and abs(z[0] - Z) < 1e-9
+    s, h = 0.5 * L, 1e-3
+    (x1, x2), (z1, z2) = c.position(np.array([s - h, s + h]))
+    qx, qz = c.strain_vector(s)
+    np.testing.assert_allclose([(x2 - x1) / (2 * h), (z2 - z1) / (2 * h)], [qx, qz], rtol=1e-7)
+    assert c.end_tensions[2] - c.end_tensions[1] == pytest.approx(w * L, rel=1e-12)
+
+
+@pytest.mark.parametrize("ratio", [1.03, 1.06, 1.1, 1.2, 1.3, 1.4])
+def test_grounded_closed_form(ratio):
+    """Anchor on the seabed: suspended up to L/chord ≈ 1.05, then grounded; both against
+    the independent fsolve-based reference (1e-9)."""
+    w, EA, X, Z = weight(CHAIN), CHAIN["ea"], 100.0, 90.0
+    L = ratio * math.hypot(X, Z)
+    placed = catenary.between([0, 0, -DEPTH], [X, 0, Z - DEPTH], L, w, EA, seabed_z=-DEPTH)
+    c = placed.catenary
+    assert (c.grounded_length > 0.0) == (ratio > 1.05)
+    assert c.V0 >= 0.0  # never below the seabed
+    H, V = elastic_catenary(X, Z, L, EA, w)
+    assert c.H == pytest.approx(H, rel=1e-9)
+    assert c.end_tensions[2] == pytest.approx(V, rel=1e-9)
+    np.testing.assert_allclose(placed.position(np.array([L]))[0], [X, 0, Z - DEPTH], atol=1e-9)
+
+
+def test_suspended_against_moorpy():
+    """MoorPy's catenary with the anchor lifted off the seabed (CB < 0) gives the same
+    fairlead forces."""
+    cat = pytest.importorskip("moorpy.Catenary").catenary
+    w, EA, X, Z = weight(ROPE), ROPE["ea"], 150.0, 70.0
+    L = 1.5 * math.hypot(X, Z)
+    c = catenary.suspended(L, w, EA, X, Z)
+    fx, fz = cat(X, Z, L, EA, w, CB=-1000.0, Tol=1e-12, MaxIter=500)[2:4]
+    assert abs(fx) == pytest.approx(c.H, rel=1e-6)
+    assert abs(fz) == pytest.approx(c.end_tensions[2], rel=1e-6)
+
+
+def test_no_tensioned_equilibrium():
+    """A grounded line longer than X + Z has none: one clear error."""
+    with pytest.raises(ValueError, match="pile up"):
+        catenary.grounded(200.0, 1000.0, 1e8, 100.0, 90.0)
+
+
+# ------------------------------------------------------------------ FE statics ---------
+
+
+@pytest.mark.parametrize("ratio", SUSPENDED)
+def test_suspended_family(ratio):
+    """N = 24: converged within MAX_ITERATIONS, (H, V) at both ends within 2e-5."""
+    system, solver, x, placed = static_line(ratio, 24, grounded=False)
+    assert solver.iterations <= MAX_ITERATIONS
+    assert placed.catenary.grounded_length == 0.0
+    assert tension_error(system, x, placed) < 2e-5
+
+
+@pytest.mark.parametrize("ratio", SUSPENDED)
+def test_suspended_family_coarse(ratio):
+    """N = 12 (the mesh of the reported failure): converged within MAX_ITERATIONS."""
+    system, solver, x, placed = static_line(ratio, 12, grounded=False)
+    assert solver.iterations <= MAX_ITERATIONS
+    assert tension_error(system, x, placed) < 2e-4
+
+
+@pytest.mark.parametrize("ratio", GROUNDED)
+def test_grounded_family(ratio):
+    """N = 24: converged within MAX_ITERATIONS, (H, V) at both ends within 3e-3."""
+    system, solver, x, placed = static_line(ratio, 24, grounded=True)
+    assert solver.iterations <= MAX_ITERATIONS
+    assert (placed.catenary.grounded_length > 0.0) == (ratio > 1.0)
+    assert tension_error(system, x, placed) < 3e-3
+
+
+@pytest.mark.parametrize(("grounded", "ratio", "factor"), [(False, 1.5, 8.0), (True, 1.1, 2.0)])
+def test_error_falls_with_refinement(grounded, ratio, factor):
+    """N = 12, 24, 48: every doubling lowers the tension error at least ``factor`` times
+    (suspended: rate ≥ 3 for P = 3; grounded: the touchdown kink and the penalty
+    contact's transition length limit it)."""
+    errs = []
+    for n in (12, 24, 48):
+        system, _, x, placed = static_line(ratio, n, grounded)
+        errs.append(tension_error(system, x, placed))
+    assert errs[0] > factor * errs[1] and errs[1] > factor * errs[2], errs
