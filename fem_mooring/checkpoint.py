@@ -46,6 +46,8 @@ class Checkpoint:
         wall_time_s: wall time spent before the checkpoint [s].
         scene_hash: :func:`scene_hash` of the scene.  ts_type: the PETSc TS type.
         records: the output series (:meth:`fem_mooring.output.Recorder.arrays`).
+        balance: the cable system's static balance R_s
+            (:meth:`fem_mooring.system.CableSystem.set_balance`), or None.
     """
 
     state: np.ndarray
@@ -57,6 +59,7 @@ class Checkpoint:
     scene_hash: str
     ts_type: str
     records: dict
+    balance: tuple | None = None
 
 
 def write(path: Path, ck: Checkpoint) -> None:
@@ -72,6 +75,8 @@ def write(path: Path, ck: Checkpoint) -> None:
             g = f.create_group("records")
             for k, a in ck.records.items():
                 g.create_dataset(k, data=a)
+            for i, a in enumerate(ck.balance or ()):
+                f.create_dataset(f"balance{i}", data=np.asarray(a, float))
 
     _atomic(Path(path), do, sync=True)
 
@@ -105,6 +110,7 @@ def read(path: Path) -> Checkpoint:
                 scene_hash=str(f.attrs["scene_hash"]),
                 ts_type=str(f.attrs["ts_type"]),
                 records=records,
+                balance=tuple(f[f"balance{i}"][()] for i in range(2) if f"balance{i}" in f) or None,
             )
     except (OSError, KeyError) as exc:
         raise SceneError("--restart", f"cannot read checkpoint {path} ({exc})") from None

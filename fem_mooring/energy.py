@@ -8,9 +8,11 @@ with the Gauss weights w of the nodes, the strain energy W(ε) = Σ_i C_i ε^(i+
 (ε > 0), the net weight w_g = γ0 g (1 − ρ/ρ_c) (lines with ``gravity``) and the seabed
 penetration p (lines with ``seabed``).  A moving end feeds the power F·v_b, with F the
 numerical flux at that end (the force on the line).  Tension, gravity and the seabed
-spring conserve E − W_in, W_in = ∫ Σ_ends F·v_b dt; drag in still water, internal damping,
-seabed damping and friction, and the LLF jumps only dissipate it.  The normal added mass
-adds the non-conservative power ½ v·Ȧ v (Ȧ from the turning tangent), which is small.
+spring conserve E − W_in, W_in = ∫ Σ_ends F·v_b dt (plus the work of the static balance,
+:func:`balance_power`, when the dynamics start from a balanced static state); drag in
+still water, internal damping, seabed damping and friction, and the LLF jumps only
+dissipate it.  The normal added mass adds the non-conservative power ½ v·Ȧ v (Ȧ from the
+turning tangent), which is small.
 
 :class:`EnergyBalance` accumulates W_in step by step (trapezoidal rule) and reports the
 growth of E − W_in beyond its initial value, relative to an energy scale.
@@ -126,6 +128,24 @@ def line_end_power(system, x: np.ndarray, k: int) -> float:
     return P
 
 
+def balance_power(system, x: np.ndarray, k: int) -> float:
+    """Power [W] of the static balance on line k (:meth:`CableSystem.set_balance`), 0 if
+    none: −Σ_nodes (v·R_s,v + T_e(ε) q/|q|·R_s,q), the rate of work of the constant force
+    and strain-rate densities it subtracts from the residual."""
+    bal = getattr(system, "balance", None)
+    if bal is None:
+        return 0.0
+    nodes = system.line_nodes[k].ravel()
+    R = sum(bal).reshape(-1, 9)[nodes]
+    X = np.asarray(x)[: system.size].reshape(-1, 9)[nodes]
+    v, q = X[:, 3:6], X[:, 6:9]
+    stretch = np.linalg.norm(q, axis=1)
+    eps = np.maximum(stretch - 1.0, 0.0)
+    T = np.where(eps > 0.0, system.lines[k].spec.law.elastic(eps), 0.0)
+    tq = (T / np.maximum(stretch, 1e-300))[:, None] * q
+    return -float(np.sum(v * R[:, 3:6]) + np.sum(tq * R[:, 6:9]))
+
+
 def end_power(system, x: np.ndarray) -> float:
     """Power [W] fed into all lines by their ends."""
     return sum(line_end_power(system, x, k) for k in range(len(system.lines)))
@@ -168,7 +188,7 @@ class EnergyBalance:
         self.e0 = np.array([p["total"] for p in parts])
         self.v0 = np.array([p["total"] - p["kinetic"] for p in parts])
         self.floor = max(FLOOR * abs(sum(p["strain"] for p in parts)), 1e-6)
-        self.power = np.array([line_end_power(cab, xc, k) for k in range(n)])
+        self.power = np.array([self._power(xc, k) for k in range(n)])
         self.work = np.zeros(n)
         self.growth = 0.0
         self.worst = self.names[0]
@@ -176,6 +196,10 @@ class EnergyBalance:
         self.dv_max = 0.0
         self.work_max = 0.0
         self.last = self.e0.copy()
+
+    def _power(self, xc: np.ndarray, k: int) -> float:
+        """Power [W] fed into line k: its ends and the static balance."""
+        return line_end_power(self.system, xc, k) + balance_power(self.system, xc, k)
 
     def _set_ends(self, t: float, x: np.ndarray) -> None:
         """End data at (t, x): prescribed motions at t, body attachments from x."""
@@ -196,7 +220,7 @@ class EnergyBalance:
         self._set_ends(t, x)
         xc = np.asarray(x)[: s.size]
         n = len(self.names)
-        p = np.array([line_end_power(s, xc, k) for k in range(n)])
+        p = np.array([self._power(xc, k) for k in range(n)])
         self._integrate(t, p)
         if not check:
             return self.relative_growth
@@ -247,6 +271,7 @@ class EnergyBalance:
 __all__ = [
     "EnergyBalance",
     "applicable",
+    "balance_power",
     "end_power",
     "energy",
     "line_end_power",

@@ -169,6 +169,9 @@ def initial_state(prep: Prepared, log=print) -> np.ndarray:
                 f"statics: lines and {len(dynamic.bodies)} body(ies), "
                 f"{cs.iterations} outer Newton iterations"
             )
+            if scene.static_balance:
+                dynamic.set_end_data(x0)
+                system.set_balance(x0[: system.size])
         set_initial_velocities(scene, dynamic, x0)
         return x0
     if scene.statics:
@@ -178,6 +181,8 @@ def initial_state(prep: Prepared, log=print) -> np.ndarray:
             f"statics: {static.iterations} Newton iterations, "
             f"{static.continuation_steps} continuation steps"
         )
+        if scene.static_balance:
+            system.set_balance(x0)
         return x0
     return initial_guess(system)
 
@@ -294,6 +299,7 @@ def run_scene(
             scene_hash=digest,
             ts_type=integ.ts_type,
             records=rec.arrays(snap["n"]),
+            balance=system.balance,
         )
         checkpoint.write(out / checkpoint.NAME, ck_now)
 
@@ -308,6 +314,7 @@ def run_scene(
         t0 = 0.0
     else:
         x0, t0 = ck.state, ck.time
+        system.balance = ck.balance
         integ.step_count, integ.rhs_calls = ck.steps, ck.rhs_calls
         log(f"restart from {restart} at t = {t0:g} s, step {ck.steps}; statics skipped")
         write_partial(t0)

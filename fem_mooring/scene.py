@@ -164,6 +164,8 @@ class Scene:
         resolution_guard: at an unresolved slack–taut front, ``"warn"`` (record it in
             the summary and go on, the default), ``"stop"`` or ``"off"``
             (``[discretisation] resolution_guard``).
+        static_balance: whether the dynamics keep the static state at rest exactly
+            (``[statics] balance``, default true; :meth:`CableSystem.set_balance`).
     """
 
     name: str
@@ -180,6 +182,7 @@ class Scene:
     output: OutputSpec = field(default_factory=OutputSpec)
     viscosity: ViscositySpec | None = None
     resolution_guard: str = "warn"
+    static_balance: bool = True
 
     def fluid(self) -> Fluid:
         """The fluid seen by the lines."""
@@ -525,10 +528,13 @@ def parse(data: dict) -> Scene:
         raise SceneError("time", "missing (required)")
     st = data.get("statics", {"enabled": True})
     st = _table(st, "statics")
-    _keys(st, "statics", {"enabled"})
+    _keys(st, "statics", {"enabled", "balance"})
     enabled = st.get("enabled", True)
     if not isinstance(enabled, bool):
         raise SceneError("statics.enabled", f"expected true or false, got {enabled!r}")
+    balance = st.get("balance", True)
+    if not isinstance(balance, bool):
+        raise SceneError("statics.balance", f"expected true or false, got {balance!r}")
     if enabled:
         for ln in lines:
             ends = (ln.start, ln.end)
@@ -555,6 +561,7 @@ def parse(data: dict) -> Scene:
         output=_output(data.get("output", {})),
         viscosity=viscosity,
         resolution_guard=guard,
+        static_balance=balance,
     )
 
 

@@ -239,6 +239,7 @@ class CableSystem:
             ufl.derivative(self.ufl_implicit, self.udot, du)
         )
         self._implicit_forms = None
+        self.balance: tuple[np.ndarray, ...] | None = None
         ones = ufl.as_vector([1.0] * 9)
         _, dxm, _, _ = self._measures()
         w = compat.assemble_vector(
@@ -302,17 +303,25 @@ class CableSystem:
                 end.update(t)
 
     def rhs(self, t: float, x: np.ndarray, out: np.ndarray) -> np.ndarray:
-        """Explicit right-hand side u_t = M(u)⁻¹ R(u) into ``out`` (no linear solve)."""
+        """Explicit right-hand side u_t = M(u)⁻¹ (R(u) − R_s) into ``out`` (no linear solve);
+        R_s is the static balance (:meth:`set_balance`, zero unless set)."""
         self.update_time(t)
         self.u.x.array[:] = x
+        bal = self.balance
         if self.viscous:
             bq = compat.assemble_vector(self.b, self.form_q).getArray()
+            if bal is not None:
+                bq = bq - bal[0]
             qd = self.udot.x.array.reshape(-1, 9)
             qd[:, 6:9] = bq.reshape(-1, 9)[:, 6:9] * self._inv_w[:, None]
             brv = compat.assemble_vector(self.b2, self.form_rv).getArray()
+            if bal is not None:
+                brv = brv - bal[1]
             R = (bq + brv).reshape(-1, 9)
         else:
             R = compat.assemble_vector(self.b, self.form_all).getArray().reshape(-1, 9)
+            if bal is not None:
+                R = R - bal[0].reshape(-1, 9)
         o = out.reshape(-1, 9)
         iw = self._inv_w[:, None]
         o[:, 0:3] = R[:, 0:3] * iw
@@ -339,6 +348,34 @@ class CableSystem:
         if not hasattr(self, "_bF"):
             self._bF = compat.create_vector(F)
         out[:] = compat.assemble_vector(self._bF, F).getArray()
+        if self.balance is not None:
+            out += self.balance[0] + (self.balance[1] if self.viscous else 0.0)
+
+    def set_balance(self, x: np.ndarray | None, t: float = 0.0) -> None:
+        """Make the state ``x`` (at rest, v = 0) an exact equilibrium of the dynamics.
+
+        The static state solves the static residual (:mod:`fem_mooring.statics`), whose
+        interior and end penalties the dynamic residual R does not have, and R also damps
+        the jumps of q; so R(x_s) is of the size of the discretisation error, not zero, and
+        a line started from its statics would move.  This stores R_s = R(x_s) (with
+        q_t = 0) and subtracts it in :meth:`rhs` and :meth:`ifunction` from then on: a
+        constant force and strain-rate density that vanishes with the discretisation error
+        (it keeps the order of accuracy), so that x_s stays at rest to round-off.  Its
+        work is part of the energy balance (:func:`fem_mooring.energy.balance_power`).
+        ``None`` removes it.
+        """
+        self.balance = None
+        if x is None:
+            return
+        self.update_time(t)
+        self.u.x.array[:] = x
+        self.udot.x.array[:] = 0.0
+        if self.viscous:
+            bq = compat.assemble_vector(self.b, self.form_q).getArray().copy()
+            brv = compat.assemble_vector(self.b2, self.form_rv).getArray().copy()
+            self.balance = (bq, brv)
+        else:
+            self.balance = (compat.assemble_vector(self.b, self.form_all).getArray().copy(),)
 
     def create_jacobian(self) -> PETSc.Mat:
         """A matrix with the sparsity of ∂F/∂u + a ∂F/∂u_t."""

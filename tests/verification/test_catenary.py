@@ -196,3 +196,58 @@ def test_error_falls_with_refinement(grounded, ratio, factor):
         system, _, x, placed = static_line(ratio, n, grounded)
         errs.append(tension_error(system, x, placed))
     assert errs[0] > factor * errs[1] and errs[1] > factor * errs[2], errs
+
+
+# ------------------------------------------------------------------ at rest ------------
+
+SOFT = {"rope": 3e6, "chain": 1e6}  # EA [N] of the stepped families: 10 s in a few seconds
+REST = [
+    (False, 2.0),
+    (True, 1.3),
+    pytest.param(False, 1.0, marks=pytest.mark.slow),
+    pytest.param(False, 1.25, marks=pytest.mark.slow),
+    pytest.param(False, 1.5, marks=pytest.mark.slow),
+    pytest.param(False, 1.75, marks=pytest.mark.slow),
+    pytest.param(True, 1.0, marks=pytest.mark.slow),
+    pytest.param(True, 1.1, marks=pytest.mark.slow),
+    pytest.param(True, 1.2, marks=pytest.mark.slow),
+]
+
+
+@pytest.mark.parametrize(("grounded", "ratio"), REST)
+def test_static_state_stays_at_rest(monkeypatch, grounded, ratio):
+    """10 s of SSP-RK3 (CFL 0.5) from the balanced static state (N = 12): the kinetic
+    energy stays below 1e-15 of the strain energy and no node moves by 1e-9 m.
+
+    Measured (EA = 3e6 N rope, 1e6 N chain): largest kinetic energy 5e-20 J (suspended
+    L/chord = 1.0, strain energy 5.4e4 J) and 2e-21 J (grounded), 930–1860 steps.
+    """
+    from fem_mooring.energy import line_energy
+    from fem_mooring.timestepping import Integrator
+
+    monkeypatch.setitem(CHAIN if grounded else ROPE, "ea", SOFT["chain" if grounded else "rope"])
+    system, _, x0, _ = static_line(ratio, 12, grounded)
+    system.set_balance(x0)
+    kin, moved = [], []
+
+    def record(t, x):
+        kin.append(line_energy(system, x, 0)["kinetic"])
+        moved.append(float(np.abs(x - x0).reshape(-1, 9)[:, 0:3].max()))
+
+    Integrator(system, ts_type="ssp", cfl=0.5).run(x0, 0.0, np.linspace(0, 10, 11)[1:], record)
+    assert len(kin) == 11  # t = 0 and the 10 output times
+    assert max(kin) < 1e-15 * line_energy(system, x0, 0)["strain"]
+    assert max(moved) < 1e-9
+
+
+def test_unbalanced_static_state_moves():
+    """Without the balance the static state is not a rest state of the dynamics: the
+    rope of the reported energy-guard stop (L = 180 m, N = 12, EA = 3e8 N) starts with
+    accelerations of about 5 m/s² (measured 4.95 m/s²); with it, exactly zero."""
+    system, _, x0, _ = static_line(180.0 / float(np.linalg.norm(np.subtract(*ends(False)))), 12, False)
+    out = np.empty_like(x0)
+    system.rhs(0.0, x0, out)
+    assert np.abs(out.reshape(-1, 9)[:, 3:6]).max() > 1.0
+    system.set_balance(x0)
+    system.rhs(0.0, x0, out)
+    assert not np.any(out)
