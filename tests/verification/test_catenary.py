@@ -244,7 +244,9 @@ def test_unbalanced_static_state_moves():
     """Without the balance the static state is not a rest state of the dynamics: the
     rope of the reported energy-guard stop (L = 180 m, N = 12, EA = 3e8 N) starts with
     accelerations of about 5 m/s² (measured 4.95 m/s²); with it, exactly zero."""
-    system, _, x0, _ = static_line(180.0 / float(np.linalg.norm(np.subtract(*ends(False)))), 12, False)
+    system, _, x0, _ = static_line(
+        180.0 / float(np.linalg.norm(np.subtract(*ends(False)))), 12, False
+    )
     out = np.empty_like(x0)
     system.rhs(0.0, x0, out)
     assert np.abs(out.reshape(-1, 9)[:, 3:6]).max() > 1.0
