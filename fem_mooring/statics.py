@@ -8,9 +8,10 @@ q = ∂r/∂s in local-DG form with the end positions as boundary traces:
     −∫ T q/|q|·φ' + Σ_F {T q/|q|}·[[φ]] − Σ_F η [[r]]·[[φ]] + Σ_ends F_end·φ + ∫ f·φ = 0,
 
 with the interior penalty η = K (P + 1)²/h that makes the local-DG system definite (it
-vanishes on the exact solution).  Convergence from a straight or piecewise-straight initial
-guess is obtained by continuation: the compression stiffness κ (T = κ C_1 ε for ε < 0) is
-lowered from 1 to 0 and the net weight ramped up, with step halving on failure.
+vanishes on the exact solution).  Newton starts from each line's elastic catenary
+(:func:`catenary_guess`, :mod:`fem_mooring.catenary`) and falls back on a stiffness
+continuation and then a pseudo-transient continuation (:class:`StaticSolver`); see
+``docs/theory.md`` §6.
 """
 
 from __future__ import annotations
