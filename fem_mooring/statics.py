@@ -136,6 +136,8 @@ def catenary_of(system, line, A=None, B=None, scale: float = 1.0) -> catenary.Pl
         raise ValueError("catenary: the line has no net weight")
     law = spec.law
     bed = spec.terms.get("seabed")
+    if bed is not None and not bed["stiffness"] > 0.0:
+        bed = None  # a seabed without stiffness holds nothing up
     depth = system.env_data.depth
     sink = w / (bed["stiffness"] * spec.diameter) if bed else 0.0
     EA = scale * law.reference_stiffness

@@ -151,6 +151,20 @@ def test_suspended_against_moorpy():
     assert abs(fz) == pytest.approx(c.end_tensions[2], rel=1e-6)
 
 
+def test_reversed_line_is_the_same_catenary():
+    """A line from the fairlead (s = 0) to the anchor (s = L) is the same catenary run
+    backwards: r(s) and −q(s), and the tension vector along s changes sign."""
+    w, EA = weight(CHAIN), CHAIN["ea"]
+    A, B = np.array([0.0, 0.0, -DEPTH]), np.array([100.0, 0.0, 0.0])
+    L = 1.2 * float(np.linalg.norm(B - A))
+    fwd = catenary.between(A, B, L, w, EA, seabed_z=-DEPTH)
+    back = catenary.between(B, A, L, w, EA, seabed_z=-DEPTH)
+    s = np.linspace(0.0, L, 9)
+    np.testing.assert_allclose(back.position(s), fwd.position(L - s), atol=1e-9)
+    np.testing.assert_allclose(back.strain_vector(s), -fwd.strain_vector(L - s), atol=1e-12)
+    np.testing.assert_allclose(back.tension_vector(s), -fwd.tension_vector(L - s), rtol=1e-12)
+
+
 def test_no_tensioned_equilibrium():
     """A grounded line longer than X + Z has none: one clear error."""
     with pytest.raises(ValueError, match="pile up"):
