@@ -178,8 +178,8 @@ def initial_state(prep: Prepared, log=print) -> np.ndarray:
         static = StaticSolver(system)
         x0 = static.solve()
         log(
-            f"statics: {static.iterations} Newton iterations, "
-            f"{static.continuation_steps} continuation steps"
+            f"statics: {static.iterations} Newton iterations, {static.stiffness_steps} "
+            f"stiffness and {static.continuation_steps} pseudo-transient continuation steps"
         )
         if scene.static_balance:
             system.set_balance(x0)
