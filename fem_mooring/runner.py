@@ -201,15 +201,20 @@ def initial_state(prep: Prepared, log=print) -> np.ndarray:
                 f"statics: lines and {len(dynamic.bodies)} body(ies), "
                 f"{cs.iterations} outer Newton iterations"
             )
+            if scene.static_balance:
+                dynamic.set_end_data(x0)
+                system.set_balance(x0[: system.size])
         set_initial_velocities(scene, dynamic, x0)
         return apply_initial(system, scene.lines, x0)
     if scene.statics:
         static = StaticSolver(system)
         x0 = static.solve()
         log(
-            f"statics: {static.iterations} Newton iterations, "
-            f"{static.continuation_steps} continuation steps"
+            f"statics: {static.iterations} Newton iterations, {static.stiffness_steps} "
+            f"stiffness and {static.continuation_steps} pseudo-transient continuation steps"
         )
+        if scene.static_balance:
+            system.set_balance(x0)
         return apply_initial(system, scene.lines, x0)
     return apply_initial(system, scene.lines, initial_guess(system))
 
@@ -330,6 +335,7 @@ def run_scene(
             scene_hash=digest,
             ts_type=integ.ts_type,
             records=rec.arrays(snap["n"]),
+            balance=system.balance,
         )
         checkpoint.write(out / checkpoint.NAME, ck_now)
 
@@ -344,6 +350,7 @@ def run_scene(
         t0 = 0.0
     else:
         x0, t0 = ck.state, ck.time
+        system.balance = ck.balance
         integ.step_count, integ.rhs_calls = ck.steps, ck.rhs_calls
         log(f"restart from {restart} at t = {t0:g} s, step {ck.steps}; statics skipped")
         write_partial(t0)

@@ -146,6 +146,7 @@ class CompiledRHS:
         self.n = s.size
         self.R = np.zeros(self.n)
         self.R2 = np.zeros(self.n)
+        self._zero_balance = np.zeros((2, self.n))
         self.viscous = len(self.forms) == 2
         # views of the fields' values (DOLFINx keeps their memory for the object's life)
         self._u, self._udot = s.u.x.array, s.udot.x.array
@@ -164,6 +165,7 @@ class CompiledRHS:
         for off, a in st.extra:
             W[off : off + a.size] = a
         fa, fb = self.forms[0], self.forms[-1]
+        bal = self._balance()
         self.loops.cable_rhs(
             x,
             out,
@@ -180,11 +182,24 @@ class CompiledRHS:
             self.shared,
             self.viscous,
             *self.mass,
+            bal,
         )
         self._u[:] = x
         if self.viscous:
             self._udot[:] = W[n : 2 * n]
         return out
+
+    def _balance(self) -> np.ndarray:
+        """The system's static balance R_s as a (2, n) array (zeros when not set)."""
+        b = self.system.balance
+        if b is None:
+            return self._zero_balance
+        if getattr(self, "_bal_src", None) is not b:
+            self._bal_src = b
+            self._bal = np.zeros((2, self.n))
+            for i, part in enumerate(b):
+                self._bal[i] = part
+        return self._bal
 
     def end_force(self, k: int, which: int, x: np.ndarray) -> np.ndarray:
         """Force [N] line k exerts on the holder of its end ``which`` at the last

@@ -8,7 +8,8 @@ from .. import compat
 
 
 class DolfinxRHS:
-    """u_t = M(u)⁻¹ R(u) of a cable system by ``fem.petsc.assemble_vector``.
+    """u_t = M(u)⁻¹ (R(u) − R_s) of a cable system by ``fem.petsc.assemble_vector``
+    (R_s the system's static balance, zero unless set).
 
     Args:
         system: the :class:`fem_mooring.system.CableSystem` (its explicit forms, the
@@ -37,14 +38,21 @@ class DolfinxRHS:
         self._sync()
         s = self.system
         s.u.x.array[:] = x
+        bal = s.balance  # the static balance R_s (CableSystem.set_balance), or None
         if len(self.forms) == 2:  # visco-elastic: q_t first, it enters the tension
             bq = compat.assemble_vector(self.b, self.forms[0]).getArray()
+            if bal is not None:
+                bq = bq - bal[0]
             qd = s.udot.x.array.reshape(-1, 9)
             qd[:, 6:9] = bq.reshape(-1, 9)[:, 6:9] * s._inv_w[:, None]
             brv = compat.assemble_vector(self.b2, self.forms[1]).getArray()
+            if bal is not None:
+                brv = brv - bal[1]
             R = (bq + brv).reshape(-1, 9)
         else:
             R = compat.assemble_vector(self.b, self.forms[0]).getArray().reshape(-1, 9)
+            if bal is not None:
+                R = R - bal[0].reshape(-1, 9)
         o = out.reshape(-1, 9)
         iw = s._inv_w[:, None]
         o[:, 0:3] = R[:, 0:3] * iw

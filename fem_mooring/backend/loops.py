@@ -170,19 +170,24 @@ def mass_inverse(R, x, out, inv_w, gamma, added, has_added):
 
 
 @njit(cache=True)
-def cable_rhs(x, out, W, n, R, R2, F, F2, fa, ca, fb, cb, shared, viscous, iw, gam, added, has_a):
-    """The whole cable right-hand side: W[:n] = x, the residual of form a (and, for a
-    visco-elastic law, q_t into W[n:2n] and then form b), then M⁻¹R into ``out``; the
-    boundary fluxes of the exterior-facet integrals into F (form a) and F2 (form b)."""
+def cable_rhs(
+    x, out, W, n, R, R2, F, F2, fa, ca, fb, cb, shared, viscous, iw, gam, added, has_a, bal
+):
+    """The whole cable right-hand side: W[:n] = x, the residual of form a minus the static
+    balance bal[0] (and, for a visco-elastic law, q_t into W[n:2n] and then form b minus
+    bal[1]), then M⁻¹R into ``out``; the boundary fluxes of the exterior-facet integrals into
+    F (form a) and F2 (form b)."""
     dm, gdm, gx, vdm, bs, fperm = shared
     W[:n] = x
     R[:] = 0.0
     assemble(R, F, fa[0], fa[1], fa[2], fa[3], fa[4], ca, W, dm, gdm, gx, vdm, bs, fperm)
+    R -= bal[0]
     if viscous:
         for i in range(iw.shape[0]):
             for c in range(6, 9):
                 W[n + 9 * i + c] = R[9 * i + c] * iw[i]
         R2[:] = 0.0
         assemble(R2, F2, fb[0], fb[1], fb[2], fb[3], fb[4], cb, W, dm, gdm, gx, vdm, bs, fperm)
+        R2 -= bal[1]
         R += R2
     mass_inverse(R, x, out, iw, gam, added, has_a)
