@@ -175,3 +175,23 @@ def test_backend_follows_rebuilt_forms(backend):
     plain = CableSystem([_line({}, law)], degree=2, backend=backend)
     assert _rel(before, after) > 1e-6
     assert _rel(plain.rhs(0.2, x, np.zeros(s.size)), after) < TOL
+
+
+@pytest.mark.parametrize(
+    "law",
+    [make_law("linear", EA=1e6), make_law("polynomial", coefficients=POLYESTER, damping=2.38e3)],
+    ids=["elastic", "viscoelastic"],
+)
+def test_static_balance_in_both_paths(law):
+    """With the balance of a state set, that state is an exact rest state on both paths."""
+    s = CableSystem([_line({"gravity": {}}, law)], degree=2, env=Environment(depth=90.0))
+    x = _state(s, seed=3)
+    x.reshape(-1, 9)[:, 3:6] = 0.0  # at rest
+    s.udot.x.array[:] = 0.0
+    s.set_balance(x, t=0.7)
+    a, b = _both(s, x)
+    scale = np.max(np.abs(_both(s, _state(s, seed=4))[0]))
+    assert np.max(np.abs(a)) < 1e-12 * scale and np.max(np.abs(b)) < 1e-12 * scale
+    y = _state(s, seed=4)  # elsewhere both paths still agree
+    a, b = _both(s, y)
+    assert _rel(a, b) < TOL
