@@ -13,25 +13,70 @@ internal damping ξ [N s]    ``BA`` = ξ [N s] (MoorDyn's damping force is BA·�
 γ0, d, C_Mn, C_Dn, C_Dt     ``Mass/m``, ``Diam``, ``Ca``, ``Cd``, ``CdAx``; ``CaAx`` = 0 (no
                             tangential added mass, as in fem_mooring); the rope's buoyancy
                             follows from the volume-equivalent ``Diam`` (see below)
-buoy (Table 2)              a ``Free`` body at F: mass m, inertia about F with the rotational
-                            added mass ρ V C_M1 h²/12 folded in (still water: added inertia is
-                            inertia), volume V, ``Ca`` = (C_M1, C_M1, C_M2)
-buoy drag                   ``CdA`` per degree of freedom: C_D1 D h (surge, sway),
-                            C_D2 π D²/4 + C_D3 D h (heave), C_D1 D h⁴/32 (roll, pitch: the
-                            ``ind`` model's moment), C_D3 π D h D³/8·… (yaw, small)
+buoy (Table 2)              a ``Free`` body at F (mass m, rigid inertia, no volume, no ``CdA``,
+                            no ``Ca``) carrying a ``Rod`` fixed to it along its axis from
+                            z = −h/2 to h/2: diameter D, no mass, ``Cd`` = C_D1, ``Ca`` =
+                            C_M1, ``CdEnd``, ``CaEnd`` as below (see "The buoy")
 attachment B                a point attached to the body at (0, 0, z_B)
 fairlead C                  a ``Coupled`` point moved along the same circle and ramp
 ==========================  =====================================================================
 
-What cannot be mapped: MoorDyn's body drag acts per degree of freedom on |v_i| v_i, so the
-``quad`` model's coupling between translation and rotation (drag moment from surge through
-the lever arm along the axis, Eqs. 11–13) has no equivalent; the body is closest to the
-``ind`` model with δ = 0, and the comparison with fem_mooring's ``ind`` run is the like-for-
-like one.  MoorDyn's body added mass is translational only, which is why the rotational
-added mass goes into the inertia.  MoorDyn's buoyancy of the rope uses its ``Diam``, so the
-volume-equivalent diameter √(4 γ0 / (π ρ_c)) is given as ``Diam`` and the drag and added
-mass coefficients are rescaled by d_c / d_v (drag) and (d_c / d_v)² (added mass) so that
-the forces refer to the nominal diameter d_c as in fem_mooring.
+The buoy
+--------
+
+MoorDyn v2's body drag is a ``CdA`` per degree of freedom, read from the body row's column
+13 (``MoorDyn::readBody`` in ``MoorDyn2.cpp``, v2.7.1 and 2.7.2): one entry is used for all
+six degrees of freedom; two entries are (translation, rotation), each for all three axes;
+with three or six entries the loops start at index 1, so the body-x entry (and with three
+entries the roll entry) stays 0.  A six-entry ``CdA`` therefore has no surge drag at all.
+``Body::doRHS`` applies it as ``½ ρ OrMat diag(CdA) OrMatᵀ |v| v`` (OrMat: body to
+inertial components) on the whole relative velocity (and likewise on ω), and the body
+``Ca`` (three entries, translation only) as ``ρ V Ca`` on the diagonal of the body-frame
+mass matrix.
+
+A body ``CdA`` cannot reproduce the cylinder: with the two-entry form the translational
+drag is isotropic, ½ ρ CdA |v| v, where fem_mooring's is C_D1 D h |v⊥| v⊥ across the axis
+and (C_D2 π D²/4 + C_D3 D h) |v_k| v_k along it (Eq. 11): 2.90 against 3.63 m² for D0,
+4.66 against 2.10 m² for D2; and it has no coupling of surge and pitch through the lever
+arm along the axis (Eqs. 12–13).  The buoy's hydrodynamics are instead carried by a MoorDyn
+``Rod`` fixed to the body (``Body1`` attachment), which is the ``quad`` model evaluated at
+the Rod's lumped nodes (``Rod::doRHS``): per node, transverse drag ½ ρ ``Cd`` D dL |v⊥| v⊥
+and added mass ρ ``Ca`` A dL (I − q qᵀ) with the node's own velocity (so the moment of the
+drag about F follows the section velocity of Eq. 12), and at each of the two submerged
+ends an axial drag ½ ρ A ``CdEnd`` |v_q| v_q and added mass ρ ``CaEnd`` (π D³/12) q qᵀ
+(A = π D²/4, q the axis).  Hence ``Cd`` = C_D1, ``Ca`` = C_M1,
+``CdEnd`` = (C_D2 A + C_D3 D h) / (2 A) and ``CaEnd`` = C_M2 V / (π D³/6): the end terms
+sum to Eq. 11's axial drag and to a2 = ρ V C_M2.  How the Rod enters the body, so that
+nothing is counted twice (``Body::doRHS`` adds the Rod's ``getNetForceAndMass``):
+
+- *mass*: the Rod has ``Mass/m`` = 0, so its nodes and its ``Imat_l`` carry no mass; the
+  body row has the buoy's m and rigid inertia (Table 2).
+- *buoyancy*: the Rod's side and end pressure forces sum to ρ g A h = ρ g V acting at its
+  centre (F; δ = 0); the body's ``Volume`` is 0.
+- *added mass*: the Rod's node matrices, translated to F, give a1 = ρ V C_M1 across the
+  axis, a2 along it and the rotational a1 Σ z_i² dL, which the lumped nodes (half nodes at
+  the ends) make a1 h²/12 · (1 + 2/N²) exactly; the body's transverse inertia is lowered by
+  the excess ρ V C_M1 h²/(6 N²) (as MoorDyn corrects a Rod's own mass, ``I_r_correction``).
+  The body ``Ca`` is 0.  The Rod's centripetal force Σ M_i ω × (ω × r_i) cancels for a Rod
+  centred on F.
+- *drag*: the body ``CdA`` is 0 (the single entry "0").
+
+MoorDyn's body is integrated with this mass matrix rotated to the inertial frame and no
+derivative of the rotated matrix, and without ω × I ω: fem_mooring's ``inertia_form =
+"moordyn"`` (buoy/inertia.py) is that form, and with it the two bodies agree
+(tests/regression/test_peer_moordyn.py: a free D0 tilted by 30° and released under a weight
+at B swings in pitch (0.52 rad to −0.32 rad in 2 s) while it rises 38 m in 8 s; the two
+trajectories differ by 1.0 mm and 2.0e-4 rad; the terminal rise speeds across and along the
+axis equal √(2 (B − W) / (ρ CdA)) to 1e-4).  The mapping is closest to fem_mooring's
+``quad`` model (the Rod's N + 1 lumped nodes against 7 GLL points); an ``ind`` scene is
+mapped the same way, so it differs from MoorDyn by the ``quad``–``ind`` difference.  In the
+planar leg ω stays along y, so the missing ω × I ω and the yaw drag C_D3 h D³/8 |ω_k| ω_k
+(not represented by the Rod) do not enter.
+
+Lines: MoorDyn's buoyancy of the rope uses its ``Diam``, so the volume-equivalent diameter
+√(4 γ0 / (π ρ_c)) is given as ``Diam`` and the drag and added mass coefficients are
+rescaled by d_c / d_v (drag) and (d_c / d_v)² (added mass) so that the forces refer to the
+nominal diameter d_c as in fem_mooring.
 
 Usage::
 
@@ -97,39 +142,102 @@ def _line_type(spec, workdir: Path, name: str) -> tuple[str, str]:
     return row, table
 
 
-def _body_rows(scene, rho: float) -> str:
-    """The BODIES section of the scene's one buoy (see the module docstring)."""
+#: Segments of the MoorDyn Rod that carries the buoy's hydrodynamics (module docstring).
+ROD_SEGMENTS = 40
+
+
+def body_rod(cyl, model: str, rho: float, segments: int = ROD_SEGMENTS) -> dict:
+    """MoorDyn body and body-fixed Rod of a buoy (module docstring, "The buoy").
+
+    Args:
+        cyl: the equivalent cylinder (:class:`buoy.geometry.Cylinder`).
+        model: fem_mooring's body model, ``quad``, ``ind`` or ``none``.
+        rho: fluid density [kg/m^3].
+        segments: segments of the Rod (the lumped-node rule of its drag and added mass).
+
+    Returns:
+        dict with the body's ``mass`` [kg], ``inertia`` (3,) [kg m^2], ``volume`` [m^3] and,
+        unless the model is ``none``, the Rod's ``rod`` = dict(``d`` [m], ``cdn``, ``can``,
+        ``cd_end``, ``ca_end`` [-], ``z_a``, ``z_b`` [m] (ends on the body axis),
+        ``segments``).
+    """
+    D, h, V = cyl.diameter, cyl.height, cyl.volume
+    inertia = [cyl.inertia_transverse, cyl.inertia_transverse, cyl.inertia_axial]
+    if model == "none":  # no fluid forces on the body beyond buoyancy
+        return {"mass": cyl.mass, "inertia": inertia, "volume": V}
+    if model not in ("quad", "ind"):
+        raise ValueError(f"buoy model {model!r} has no MoorDyn equivalent (quad, ind, none)")
+    area = 0.25 * math.pi * D**2
+    # MoorDyn's lumped nodes (half nodes at the ends) overestimate the added inertia
+    # rho A Can integral z^2 dz = a1 h^2/12 by exactly the factor 1 + 2/N^2 (the trapezoidal
+    # rule of z^2); the body's inertia takes the excess off, as MoorDyn's own Rod does for
+    # a rod's mass (I_r_correction in Rod.cpp).
+    excess = rho * V * cyl.c_m1 * h**2 / (6.0 * segments**2)
+    inertia[0] -= excess
+    inertia[1] -= excess
+    rod = {
+        "d": D,
+        "cdn": cyl.c_d1,
+        "can": cyl.c_m1,
+        # two submerged ends, each 1/2 rho A CdEnd |v_q| v_q: Eq. 11's axial drag
+        "cd_end": (cyl.c_d2 * area + cyl.c_d3 * D * h) / (2.0 * area),
+        # two ends, each rho CaEnd (pi d^3 / 12) along the axis: a2 = rho V C_M2
+        "ca_end": cyl.c_m2 * V / (2.0 * math.pi * D**3 / 12.0),
+        "z_a": -0.5 * h,
+        "z_b": 0.5 * h,
+        "segments": int(segments),
+    }
+    # the Rod's buoyancy is rho g A h = rho g V: the body's own volume is zero
+    return {"mass": cyl.mass, "inertia": inertia, "volume": 0.0, "rod": rod}
+
+
+def body_sections(
+    cyl, model: str, rho: float, f0, pitch_deg: float = 0.0, segments: int = ROD_SEGMENTS
+) -> tuple[str, str]:
+    """The BODIES section and the ROD TYPES + RODS sections of one buoy.
+
+    Args:
+        cyl: the equivalent cylinder.
+        model: fem_mooring's body model (``quad``, ``ind``, ``none``).
+        rho: fluid density [kg/m^3].
+        f0: initial position of the centre F [m].
+        pitch_deg: initial pitch of the body [deg] (MoorDyn's p0).
+        segments: segments of the Rod.
+    """
+    m = body_rod(cyl, model, rho, segments)
+    i1, i2, i3 = m["inertia"]
+    bodies = (
+        "---------------------- BODIES ---------------------------------------\n"
+        "ID Attachment X0 Y0 Z0 r0 p0 y0 Mass CG* I* Volume CdA* Ca*\n"
+        "(#) (word) (m) (m) (m) (deg) (deg) (deg) (kg) (m) (kg-m^2) (m^3) (m^2) (-)\n"
+        f"1 Free {f0[0]:.10g} {f0[1]:.10g} {f0[2]:.10g} 0 {pitch_deg:.10g} 0 "
+        f"{m['mass']:.10g} 0 {i1:.10g}|{i2:.10g}|{i3:.10g} {m['volume']:.10g} 0 0\n"
+    )
+    rod = m.get("rod")
+    if rod is None:
+        return bodies, ""
+    rods = (
+        "---------------------- ROD TYPES ------------------------------------\n"
+        "TypeName Diam Mass/m Cd Ca CdEnd CaEnd\n"
+        "(name) (m) (kg/m) (-) (-) (-) (-)\n"
+        f"buoy {rod['d']:.10g} 0 {rod['cdn']:.10g} {rod['can']:.10g} {rod['cd_end']:.10g} "
+        f"{rod['ca_end']:.10g}\n"
+        "---------------------- RODS ----------------------------------------\n"
+        "ID RodType Attachment Xa Ya Za Xb Yb Zb NumSegs RodOutputs\n"
+        "(#) (name) (#/key) (m) (m) (m) (m) (m) (m) (-) (-)\n"
+        f"1 buoy Body1 0 0 {rod['z_a']:.10g} 0 0 {rod['z_b']:.10g} {rod['segments']} -\n"
+    )
+    return bodies, rods
+
+
+def _body_rows(scene, rho: float) -> tuple[str, str]:
+    """The BODIES and Rod sections of the scene's one buoy (see the module docstring)."""
     import buoy
 
     b = scene.bodies[0]
     cyl = buoy.named_buoy(b.buoy, **b.scales)
-    D, h, V = cyl.diameter, cyl.height, cyl.volume
-    zb = cyl.z_b
-    i_rot = cyl.inertia_transverse + rho * V * cyl.c_m1 * h**2 / 12.0
-    i_yaw = cyl.inertia_axial
-    cda = [
-        cyl.c_d1 * D * h,
-        cyl.c_d1 * D * h,
-        cyl.c_d2 * math.pi * D**2 / 4.0 + cyl.c_d3 * D * h,
-        cyl.c_d1 * D * h**4 / 32.0,
-        cyl.c_d1 * D * h**4 / 32.0,
-        cyl.c_d3 * h * D**3 / 8.0,
-    ]
-    ca = [cyl.c_m1, cyl.c_m1, cyl.c_m2]
-    if b.model == "none":  # no fluid forces on the body beyond buoyancy
-        i_rot, cda, ca = cyl.inertia_transverse, [0.0] * 6, [0.0] * 3
-    elif b.model not in ("quad", "ind"):
-        raise ValueError(f"buoy model {b.model!r} has no MoorDyn equivalent (quad, ind, none)")
-    f0 = np.asarray(b.attachment_position, float) - np.array([0.0, 0.0, zb])
-
-    return (
-        "---------------------- BODIES ---------------------------------------\n"
-        "ID Attachment X0 Y0 Z0 r0 p0 y0 Mass CG* I* Volume CdA* Ca*\n"
-        "(#) (word) (m) (m) (m) (deg) (deg) (deg) (kg) (m) (kg-m^2) (m^3) (m^2) (-)\n"
-        f"1 Free {f0[0]:.8g} {f0[1]:.8g} {f0[2]:.8g} 0 0 0 {cyl.mass:.8g} 0 "
-        f"{i_rot:.8g}|{i_rot:.8g}|{i_yaw:.8g} {V:.8g} {'|'.join(f'{c:.8g}' for c in cda)} "
-        f"{'|'.join(f'{c:.8g}' for c in ca)}\n"
-    )
+    f0 = np.asarray(b.attachment_position, float) - np.array([0.0, 0.0, cyl.z_b])
+    return body_sections(cyl, b.model, rho, f0)
 
 
 def input_file(scene, segments: dict[str, int], dt: float, workdir: Path, scheme: str) -> Path:
@@ -146,7 +254,7 @@ def input_file(scene, segments: dict[str, int], dt: float, workdir: Path, scheme
         raise ValueError("the MoorDyn mapping supports scenes with at most one body")
     env = scene.environment
     rho = env.rho
-    bodies = _body_rows(scene, rho) if scene.bodies else ""
+    bodies, rods = _body_rows(scene, rho) if scene.bodies else ("", "")
     zb = _zb(scene) if scene.bodies else 0.0
     types, points, lines = [], [], []
     point_of = {}
@@ -187,7 +295,7 @@ fem_mooring scene {scene.name} mapped to MoorDyn (verification/peer_moordyn.py)
 TypeName Diam Mass/m EA BA/-zeta EI Cd Ca CdAx CaAx
 (name) (m) (kg/m) (N) (N-s/-) (N-m^2) (-) (-) (-) (-)
 {chr(10).join(types)}
-{bodies}---------------------- POINTS ---------------------------------------
+{bodies}{rods}---------------------- POINTS ---------------------------------------
 ID Attachment X Y Z Mass Volume CdA Ca
 (#) (word/ID) (m) (m) (m) (kg) (m^3) (m^2) (-)
 {chr(10).join(points)}

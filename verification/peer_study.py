@@ -8,9 +8,18 @@ Usage::
 
     python -m verification.peer_study --out results/peer            # all cases
     python -m verification.peer_study --out results/peer --cases line2,leg_quad
+    python -m verification.peer_study --out results/peer --controlled   # controlled rows
 
-Writes ``OUT/peer_study.json`` and ``OUT/peer_study.md`` (the table quoted in
-docs/reproduction.md).
+Writes ``OUT/peer_study.json`` and ``OUT/peer_study.md``; with ``--controlled``
+``OUT/peer_controlled.json`` and ``OUT/peer_controlled.md`` (the tables quoted in
+docs/reproduction.md, "Side by side with MoorDyn v2").
+
+The controlled rows run the seed leg (D0, ``quad``) at T_p = 2, 4, 5, 6, 8 s in fem_mooring
+with ``inertia_form = "moordyn"`` (MoorDyn v2's own body equations, buoy/inertia.py) and
+with the default Kirchhoff form, against MoorDyn on the body-with-Rod mapping of
+:mod:`verification.peer_moordyn` (which is the ``quad`` model's drag and added mass at the
+Rod's lumped nodes).  MoorDyn runs once per period: its input does not depend on the form.
+They also give the first and second harmonic amplitudes of T_B in each code.
 """
 
 from __future__ import annotations
@@ -20,6 +29,8 @@ import json
 import subprocess
 import sys
 from pathlib import Path
+
+import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 LEG = ROOT / "cases" / "leg_D0_cyclic.toml"
@@ -44,6 +55,22 @@ for _tp in (2, 4, 6, 8):
         [f"lines.line2.end.period={_tp}"],
         f"leg D0, T_p = {_tp} s, quad",
     )
+
+#: Periods of the controlled rows [s].
+CONTROLLED_PERIODS = (2, 4, 5, 6, 8)
+FORMS = ("moordyn", "kirchhoff")
+#: Periods run on P = 4 with 3 + 5 elements instead of the paper's 5 + 10 (cost; within
+#: 0.1-0.2 % of the paper's resolution at T_p = 4 and 5 s, docs/performance.md).
+CONTROLLED_COARSE = (2, 6, 8)
+for _tp in CONTROLLED_PERIODS:
+    _mesh = ["lines.line1.elements=3", "lines.line2.elements=5"] if _tp in CONTROLLED_COARSE else []
+    for _form in FORMS:
+        CASES[f"ctl_{_form}_Tp{_tp}"] = (
+            LEG,
+            [f"lines.line2.end.period={_tp}", f"bodies.0.inertia_form={_form}", *_mesh],
+            f"leg D0 quad, T_p = {_tp} s, inertia_form = {_form}",
+        )
+CONTROLLED = [n for n in CASES if n.startswith("ctl_")]
 
 KEYS = ("tension_range_B", "tension_range_C", "surge_amplitude", "pitch_amplitude")
 
@@ -97,6 +124,101 @@ def run(out: Path, names: list[str], segments: int, dt: float) -> list[dict]:
     return rows
 
 
+def harmonics(t, y, period: float, cycles: int, orders=(1, 2)) -> list[float]:
+    """Fourier amplitudes of y at the given multiples of 1/period over the last cycles."""
+    from fem_mooring.analysis import fourier, window
+
+    t, y = np.asarray(t, float), np.asarray(y, float)
+    sel = window(t, period, cycles)
+    return [fourier(t[sel], y[sel], period / n)[0] for n in orders]
+
+
+def _ours_tb(name: str, out: Path) -> tuple[np.ndarray, np.ndarray]:
+    """(t, T_B) of a fem_mooring leg run: the tension at s = L of Line 1."""
+    import h5py
+
+    with h5py.File(out / "fem_mooring" / name / "results.h5", "r") as f:
+        return f["time"][:], f["lines/line1/tension_ends"][:, 1]
+
+
+def controlled(out: Path, segments: int, dt: float) -> list[dict]:
+    """The controlled rows (module docstring): one dict per period."""
+    from fem_mooring.scene import load
+
+    from . import peer_moordyn as pm
+
+    rows = []
+    for tp in CONTROLLED_PERIODS:
+        ours = {}
+        for form in FORMS:
+            name = f"ctl_{form}_Tp{tp}"
+            scene_path, sets, _ = CASES[name]
+            ours[form] = _ours(name, scene_path, sets, out)
+            t, tb = _ours_tb(name, out)
+            ours[form]["T_B_harmonics"] = harmonics(
+                t, tb, tp, load(scene_path, sets).analysis.cycles
+            )
+        scene = load(scene_path, sets)
+        segs = {ln.name: segments for ln in scene.lines}
+        series = pm.run(scene, segments=segs, dt=dt)
+        md = pm.summary(scene, series)
+        md["T_B_harmonics"] = harmonics(series["t"], series["T_B"], tp, scene.analysis.cycles)
+        row = {"T_p": tp, "moordyn": {}, **{f"fem_{f}": {} for f in FORMS}}
+        for k in (*KEYS, "T_B_harmonics"):
+            row["moordyn"][k] = md[k]
+            for form in FORMS:
+                row[f"fem_{form}"][k] = ours[form][k]
+        row["moordyn"]["wall_time_s"] = md["wall_time_s"]
+        for form in FORMS:
+            row[f"fem_{form}"]["wall_time_s"] = float(ours[form]["wall_time_s"])
+            row[f"fem_{form}"]["complete"] = bool(ours[form].get("complete"))
+        rows.append(row)
+        print(f"T_p = {tp} s: {row}", flush=True)
+    return rows
+
+
+_QUANTITIES = (
+    ("tension_range_B", "τ̂_B [kN]", 1e3, "{:.2f}"),
+    ("tension_range_C", "τ̂_C [kN]", 1e3, "{:.2f}"),
+    ("surge_amplitude", "η̂_x [m]", 1.0, "{:.3f}"),
+    ("pitch_amplitude", "θ̂ [rad]", 1.0, "{:.4f}"),
+)
+
+
+def controlled_markdown(rows: list[dict]) -> str:
+    """The controlled table and the T_B harmonics table."""
+    out = [
+        "| T_p [s] | quantity | fem_mooring, MoorDyn's form | MoorDyn | difference | "
+        "fem_mooring, Kirchhoff | Kirchhoff − MoorDyn |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        md, fm, fk = r["moordyn"], r["fem_moordyn"], r["fem_kirchhoff"]
+        for k, label, scale, fmt in _QUANTITIES:
+
+            def rel(a, b):
+                return f"{100.0 * (a - b) / b:+.1f} %"
+
+            out.append(
+                f"| {r['T_p']} | {label} | {fmt.format(fm[k] / scale)} | "
+                f"{fmt.format(md[k] / scale)} | {rel(fm[k], md[k])} | "
+                f"{fmt.format(fk[k] / scale)} | {rel(fk[k], md[k])} |"
+            )
+    out += [
+        "",
+        "| T_p [s] | T_B 1st / 2nd harmonic [kN]: fem_mooring, MoorDyn's form | MoorDyn | "
+        "fem_mooring, Kirchhoff |",
+        "|---|---|---|---|",
+    ]
+    for r in rows:
+        cells = [
+            " / ".join(f"{a / 1e3:.2f}" for a in r[c]["T_B_harmonics"])
+            for c in ("fem_moordyn", "moordyn", "fem_kirchhoff")
+        ]
+        out.append(f"| {r['T_p']} | {' | '.join(cells)} |")
+    return "\n".join(out)
+
+
 def markdown(rows: list[dict]) -> str:
     head = (
         "| case | τ̂_B [kN] fem / MD | τ̂_C [kN] fem / MD | η̂_x [m] fem / MD | "
@@ -124,19 +246,31 @@ def main(argv: list[str] | None = None) -> int:
 
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--out", type=Path, default=ROOT / "results" / "peer")
-    p.add_argument("--cases", default=",".join(CASES))
-    p.add_argument("--segments", type=int, default=20, help="MoorDyn segments per line")
-    p.add_argument("--dt", type=float, default=1e-3, help="MoorDyn dtM [s]")
+    p.add_argument("--cases", default=",".join(n for n in CASES if n not in CONTROLLED))
+    p.add_argument("--segments", type=int, help="MoorDyn segments per line (20; --controlled: 80)")
+    p.add_argument("--dt", type=float, help="MoorDyn dtM [s] (1e-3; --controlled: 2.5e-4)")
+    p.add_argument(
+        "--controlled",
+        action="store_true",
+        help="the controlled rows (MoorDyn's body form and Kirchhoff's against MoorDyn)",
+    )
     args = p.parse_args(argv)
     if not pm.available():
         print(pm.MISSING)
         return 1
+    if args.controlled:
+        args.out.mkdir(parents=True, exist_ok=True)
+        rows = controlled(args.out, args.segments or 80, args.dt or 2.5e-4)
+        (args.out / "peer_controlled.json").write_text(json.dumps(rows, indent=2) + "\n")
+        (args.out / "peer_controlled.md").write_text(controlled_markdown(rows) + "\n")
+        print(controlled_markdown(rows))
+        return 0
     names = [c for c in args.cases.split(",") if c]
     unknown = sorted(set(names) - set(CASES))
     if unknown:
         p.error(f"unknown case(s) {unknown}; known: {sorted(CASES)}")
     args.out.mkdir(parents=True, exist_ok=True)
-    rows = run(args.out, names, args.segments, args.dt)
+    rows = run(args.out, names, args.segments or 20, args.dt or 1e-3)
     (args.out / "peer_study.json").write_text(json.dumps(rows, indent=2) + "\n")
     (args.out / "peer_study.md").write_text(markdown(rows) + "\n")
     print(markdown(rows))

@@ -30,16 +30,27 @@ def test_leg_mapping(tmp_path):
     (body,) = sec["BODIES"]
     f = body.split()
     assert f[1] == "Free"
-    # F is B + |z_B| above it; mass, inertia with the folded rotational added mass [kg m^2]
+    # F is B + |z_B| above it; mass; rigid inertia less the Rod's lumped-node excess
     assert float(f[4]) == pytest.approx(-35.0 + 1.837)
     assert float(f[8]) == 2900.0
-    rho, V, h, D = 1025.0, 8.4, 8.4 / (math.pi * 2.1**2 / 4), 2.1
-    i_rot = 2900 * (3 * 1.05**2 + h**2) / 12 + rho * V * 0.61 * h**2 / 12
-    assert float(f[10].split("|")[0]) == pytest.approx(i_rot, rel=1e-6)
-    cda = [float(x) for x in f[12].split("|")]
-    assert cda[0] == pytest.approx(0.57 * D * h, rel=1e-6)
-    assert cda[4] == pytest.approx(0.57 * D * h**4 / 32, rel=1e-6)
-    assert [float(x) for x in f[13].split("|")] == [0.61, 0.61, 0.5]
+    rho, V, D = 1025.0, 8.4, 2.1
+    A = math.pi * D**2 / 4
+    h = V / A
+    n = pm.ROD_SEGMENTS
+    i_rot = 2900 * (3 * 1.05**2 + h**2) / 12 - rho * V * 0.61 * h**2 / (6 * n**2)
+    assert float(f[10].split("|")[0]) == pytest.approx(i_rot, rel=1e-9)
+    # no volume, drag or added mass on the body itself: the Rod carries them
+    assert [float(f[11]), float(f[12]), float(f[13])] == [0.0, 0.0, 0.0]
+    (rtype,) = sec["ROD TYPES"]
+    d, w, cd, ca, cd_end, ca_end = (float(x) for x in rtype.split()[1:])
+    assert (d, w, cd, ca) == (D, 0.0, 0.57, 0.61)
+    # both ends together: Eq. 11's axial drag and a2 = rho V C_M2
+    assert 2 * A * cd_end == pytest.approx(0.9 * A + 0.1 * D * h, rel=1e-9)
+    assert 2 * ca_end * math.pi * D**3 / 12 == pytest.approx(0.5 * V, rel=1e-9)
+    (rod,) = sec["RODS"]
+    r = rod.split()
+    assert r[2] == "Body1" and int(r[9]) == n
+    np.testing.assert_allclose([float(x) for x in r[3:9]], [0, 0, -h / 2, 0, 0, h / 2])
     kinds = [p.split()[1] for p in sec["POINTS"]]
     assert kinds == ["Fixed", "Body1", "Coupled"]
     assert pid == 3
