@@ -141,14 +141,77 @@ def _ours_tb(name: str, out: Path) -> tuple[np.ndarray, np.ndarray]:
         return f["time"][:], f["lines/line1/tension_ends"][:, 1]
 
 
-def controlled(out: Path, segments: int, dt: float) -> list[dict]:
+def _moordyn_cached(scene, tp: float, segments: int, dt: float, out: Path) -> dict:
+    """MoorDyn's summary and T_B harmonics of the controlled leg at T_p, cached in OUT."""
+    from . import peer_moordyn as pm
+
+    path = out / "moordyn" / f"ctl_Tp{tp:g}_seg{segments}_dt{dt:g}.json"
+    if path.exists():
+        return json.loads(path.read_text())
+    series = pm.run(scene, segments={ln.name: segments for ln in scene.lines}, dt=dt)
+    md = pm.summary(scene, series)
+    md["T_B_harmonics"] = harmonics(series["t"], series["T_B"], tp, scene.analysis.cycles)
+    md["segments"], md["dt"] = segments, dt
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(md, indent=2) + "\n")
+    return md
+
+
+def anisotropy_terms(name: str, out: Path, scene) -> dict:
+    """Where Kirchhoff's form and MoorDyn's differ, along a fem_mooring leg run.
+
+    In the planar leg (v = (v_i, 0, v_k), ω = (0, ω_j, 0) in body axes, δ = 0, still water)
+    Kirchhoff's form of buoy/inertia.py applies, beyond MoorDyn's, the Munk moment −(a1 − a2)
+    v_i v_k about j and the force (a1 − a2) ω_j (v_k, 0, v_i) (a1 = ρ V C_M1, a2 = ρ V C_M2);
+    both vanish for an isotropic added mass.  Returns the 1st/2nd harmonic amplitudes of the
+    moment over the analysis window and the maxima of both [N m], [N], next to the inertial
+    scales of pitch, (I + a1 h²/12) θ̂ (2π/T_p)² [N m], and of surge, (m + a1) η̂_x (2π/T_p)²
+    [N], of the same run.
+    """
+    import h5py
+
+    import buoy
+
+    b = scene.bodies[0]
+    cyl = buoy.named_buoy(b.buoy, **b.scales)
+    rho = scene.environment.rho
+    a1, a2 = rho * cyl.volume * cyl.c_m1, rho * cyl.volume * cyl.c_m2
+    with h5py.File(out / "fem_mooring" / name / "results.h5", "r") as f:
+        t, u = f["time"][:], f["bodies/buoy/state"][:]
+    vi, vk, wj = u[:, 7], u[:, 9], u[:, 11]
+    tp, cycles = _period_of(scene), scene.analysis.cycles
+    munk = (a1 - a2) * vi * vk
+    force = (a1 - a2) * np.abs(wj) * np.hypot(vi, vk)
+    summ = json.loads((out / "fem_mooring" / name / "summary.json").read_text())
+    w2 = (2.0 * np.pi / tp) ** 2
+    i_e = cyl.inertia_transverse + a1 * cyl.height**2 / 12.0
+    return {
+        "munk_moment_harmonics": harmonics(t, munk, tp, cycles),
+        "force_max": float(force[window_of(t, tp, cycles)].max()),
+        "munk_moment_max": float(np.abs(munk[window_of(t, tp, cycles)]).max()),
+        "pitch_inertia_scale": float(i_e * summ["pitch_amplitude"] * w2),
+        "surge_inertia_scale": float((cyl.mass + a1) * summ["surge_amplitude"] * w2),
+    }
+
+
+def _period_of(scene) -> float:
+    from . import peer_moordyn as pm
+
+    return pm._period(scene)
+
+
+def window_of(t, period: float, cycles: int):
+    from fem_mooring.analysis import window
+
+    return window(np.asarray(t, float), period, cycles)
+
+
+def controlled(out: Path, segments: int, dt: float, periods=CONTROLLED_PERIODS) -> list[dict]:
     """The controlled rows (module docstring): one dict per period."""
     from fem_mooring.scene import load
 
-    from . import peer_moordyn as pm
-
     rows = []
-    for tp in CONTROLLED_PERIODS:
+    for tp in periods:
         ours = {}
         for form in FORMS:
             name = f"ctl_{form}_Tp{tp}"
@@ -158,17 +221,17 @@ def controlled(out: Path, segments: int, dt: float) -> list[dict]:
             ours[form]["T_B_harmonics"] = harmonics(
                 t, tb, tp, load(scene_path, sets).analysis.cycles
             )
-        scene = load(scene_path, sets)
-        segs = {ln.name: segments for ln in scene.lines}
-        series = pm.run(scene, segments=segs, dt=dt)
-        md = pm.summary(scene, series)
-        md["T_B_harmonics"] = harmonics(series["t"], series["T_B"], tp, scene.analysis.cycles)
+        md = _moordyn_cached(load(scene_path, sets), tp, segments, dt, out)
         row = {"T_p": tp, "moordyn": {}, **{f"fem_{f}": {} for f in FORMS}}
         for k in (*KEYS, "T_B_harmonics"):
             row["moordyn"][k] = md[k]
             for form in FORMS:
                 row[f"fem_{form}"][k] = ours[form][k]
         row["moordyn"]["wall_time_s"] = md["wall_time_s"]
+        row["moordyn"]["segments"], row["moordyn"]["dt"] = segments, dt
+        row["elements"] = [load(scene_path, sets).lines[k].elements for k in (0, 1)]
+        kname = f"ctl_kirchhoff_Tp{tp}"
+        row["anisotropy"] = anisotropy_terms(kname, out, load(CASES[kname][0], CASES[kname][1]))
         for form in FORMS:
             row[f"fem_{form}"]["wall_time_s"] = float(ours[form]["wall_time_s"])
             row[f"fem_{form}"]["complete"] = bool(ours[form].get("complete"))
@@ -200,7 +263,7 @@ def controlled_markdown(rows: list[dict]) -> str:
                 return f"{100.0 * (a - b) / b:+.1f} %"
 
             out.append(
-                f"| {r['T_p']} | {label} | {fmt.format(fm[k] / scale)} | "
+                f"| {_tp_cell(r)} | {label} | {fmt.format(fm[k] / scale)} | "
                 f"{fmt.format(md[k] / scale)} | {rel(fm[k], md[k])} | "
                 f"{fmt.format(fk[k] / scale)} | {rel(fk[k], md[k])} |"
             )
@@ -215,8 +278,29 @@ def controlled_markdown(rows: list[dict]) -> str:
             " / ".join(f"{a / 1e3:.2f}" for a in r[c]["T_B_harmonics"])
             for c in ("fem_moordyn", "moordyn", "fem_kirchhoff")
         ]
-        out.append(f"| {r['T_p']} | {' | '.join(cells)} |")
+        out.append(f"| {_tp_cell(r)} | {' | '.join(cells)} |")
+    out += [
+        "",
+        "| T_p [s] | Munk moment (a1 − a2) v_i v_k: 1st / 2nd harmonic, max [kN m] | "
+        "(I + a1 h²/12) θ̂ ω² [kN m] | force (a1 − a2) |ω| |v|: max [kN] | "
+        "(m + a1) η̂_x ω² [kN] |",
+        "|---|---|---|---|---|",
+    ]
+    for r in rows:
+        a = r["anisotropy"]
+        h1, h2 = (x / 1e3 for x in a["munk_moment_harmonics"])
+        out.append(
+            f"| {_tp_cell(r)} | {h1:.2f} / {h2:.2f}, {a['munk_moment_max'] / 1e3:.2f} | "
+            f"{a['pitch_inertia_scale'] / 1e3:.2f} | {a['force_max'] / 1e3:.2f} | "
+            f"{a['surge_inertia_scale'] / 1e3:.2f} |"
+        )
+    if any(r["elements"] != [5, 10] for r in rows):
+        out += ["", "\\* fem_mooring on P = 4 with 3 + 5 elements (the paper's: 5 + 10)."]
     return "\n".join(out)
+
+
+def _tp_cell(r: dict) -> str:
+    return f"{r['T_p']}" + ("\\*" if r["elements"] != [5, 10] else "")
 
 
 def markdown(rows: list[dict]) -> str:
@@ -254,13 +338,21 @@ def main(argv: list[str] | None = None) -> int:
         action="store_true",
         help="the controlled rows (MoorDyn's body form and Kirchhoff's against MoorDyn)",
     )
+    p.add_argument(
+        "--periods",
+        default=",".join(str(t) for t in CONTROLLED_PERIODS),
+        help="T_p of the controlled rows [s], a subset of the default",
+    )
     args = p.parse_args(argv)
     if not pm.available():
         print(pm.MISSING)
         return 1
     if args.controlled:
         args.out.mkdir(parents=True, exist_ok=True)
-        rows = controlled(args.out, args.segments or 80, args.dt or 2.5e-4)
+        periods = [int(x) for x in args.periods.split(",") if x]
+        if set(periods) - set(CONTROLLED_PERIODS):
+            p.error(f"--periods must be a subset of {CONTROLLED_PERIODS}")
+        rows = controlled(args.out, args.segments or 80, args.dt or 2.5e-4, periods)
         (args.out / "peer_controlled.json").write_text(json.dumps(rows, indent=2) + "\n")
         (args.out / "peer_controlled.md").write_text(controlled_markdown(rows) + "\n")
         print(controlled_markdown(rows))
