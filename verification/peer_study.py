@@ -59,8 +59,9 @@ for _tp in (2, 4, 6, 8):
 #: Periods of the controlled rows [s].
 CONTROLLED_PERIODS = (2, 4, 5, 6, 8)
 FORMS = ("moordyn", "kirchhoff")
-#: Periods run on P = 4 with 3 + 5 elements instead of the paper's 5 + 10 (cost; within
-#: 0.1-0.2 % of the paper's resolution at T_p = 4 and 5 s, docs/performance.md).
+#: Periods run on P = 4 with 3 + 5 elements instead of the paper's 5 + 10, for cost (that mesh
+#: is within 0.08 % and 0.21 % of the reference at T_p = 5 and 4 s in docs/performance.md;
+#: at 2 s it is 2.2 % below the paper's resolution in tau_C, docs/reproduction.md).
 CONTROLLED_COARSE = (2, 6, 8)
 for _tp in CONTROLLED_PERIODS:
     _mesh = ["lines.line1.elements=3", "lines.line2.elements=5"] if _tp in CONTROLLED_COARSE else []
