@@ -56,13 +56,15 @@ STUDIES = {
 }
 
 
-def run(out: Path, workers: int, studies: list[str]) -> None:
+def run(out: Path, workers: int, studies: list[str], sets: list[str] | None = None) -> None:
+    """Run the named studies into ``out``; ``sets`` are ``--set`` overrides of every run
+    (e.g. ``bodies.0.inertia_form='paper'`` for the paper's Eq. 7)."""
     from fem_mooring.sweep import sweep
 
     for name in studies:
         scene, grids = STUDIES[name]
         print(f"== {name}", file=sys.stderr, flush=True)
-        sweep(scene, grids, out / name, workers)
+        sweep(scene, grids, out / name, workers, sets)
 
 
 def _table(path: Path) -> list[dict]:
@@ -502,9 +504,16 @@ def main(argv=None) -> int:
     p.add_argument("--out", type=Path, default=ROOT / "results" / "reproduction")
     p.add_argument("--workers", type=int, default=2)
     p.add_argument("--studies", default=",".join(STUDIES))
+    p.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override a scene field in every run, e.g. --set bodies.0.inertia_form=paper",
+    )
     a = p.parse_args(argv)
     if a.action == "run":
-        run(a.out, a.workers, [s for s in a.studies.split(",") if s])
+        run(a.out, a.workers, [s for s in a.studies.split(",") if s], a.set)
     res = figures(a.out)
     print(json.dumps(res, indent=2, default=float))
     return 0
