@@ -22,7 +22,8 @@ def fourier(t: np.ndarray, y: np.ndarray, period: float) -> tuple[float, float]:
     y = np.asarray(y, float)
     w = 2.0 * np.pi / period
     tau = t[-1] - t[0]
-    a = 2.0 / tau * np.trapz((y - y.mean()) * np.exp(-1j * w * t), t)
+    f = (y - y.mean()) * np.exp(-1j * w * t)
+    a = 2.0 / tau * (np.diff(t) * (f[1:] + f[:-1]) / 2.0).sum()  # np.trapz's own formula
     return float(abs(a)), float(np.angle(a))
 
 

@@ -14,6 +14,8 @@ triggers the trap shows up as a failing test (see ``docs/theory.md`` §7).
 
 from __future__ import annotations
 
+import contextlib
+
 import dolfinx
 import dolfinx.fem.petsc  # noqa: F401  (registers fem.petsc)
 import numpy as np
@@ -103,9 +105,57 @@ def constant(domain, value):
     )
 
 
+class FormSum:
+    """A form compiled as several forms, each with one quadrature rule (see :func:`compile_form`).
+
+    Assembly adds the parts into one vector or matrix; the first part is the one whose
+    integration domains cover those of every other part (its layout and sparsity hold all).
+    """
+
+    def __init__(self, parts):
+        self.parts = parts
+
+
+def _rule(integral) -> str:
+    return repr(sorted(integral.metadata().items()))
+
+
 def compile_form(form):
-    """Compile a UFL form once (JIT-cached on disk by FFCx)."""
-    return fem.form(form)
+    """Compile a UFL form once (JIT-cached on disk by FFCx), one quadrature rule per domain.
+
+    A form whose integrals carry different quadrature rules (``metadata``) on the same
+    integration domain gets more than one kernel per subdomain id, and DOLFINx 0.9.0 hands
+    such kernels the wrong cells (line 1's terms dropped, line 2's counted twice, no error).
+    So a form with several rules is compiled as one form per rule (a :class:`FormSum`) and
+    assembled part by part: every kernel of every compiled form has a subdomain id of its
+    own on every DOLFINx version.  A form with one rule compiles to a plain ``fem.Form``.
+    """
+    groups: dict[str, list] = {}
+    for itg in form.integrals():
+        groups.setdefault(_rule(itg), []).append(itg)
+    if len(groups) <= 1:
+        return fem.form(form)
+    from ufl.algorithms import expand_derivatives
+
+    parts = []
+    for integrals in groups.values():
+        part = expand_derivatives(ufl.Form(integrals))
+        if part.integrals():  # a derivative may vanish on one rule's integrals
+            parts.append(part)
+    if len(parts) == 1:
+        return fem.form(parts[0])
+    domains = [{(i.integral_type(), i.subdomain_id()) for i in p.integrals()} for p in parts]
+    order = sorted(range(len(parts)), key=lambda i: -len(domains[i]))
+    if any(not domains[i] <= domains[order[0]] for i in order[1:]):
+        raise ValueError(
+            "compile_form: no rule's integrals cover the domains of the others; "
+            "give every rule its own form"
+        )
+    return FormSum([fem.form(parts[i]) for i in order])
+
+
+def _parts(form) -> list:
+    return form.parts if isinstance(form, FormSum) else [form]
 
 
 def petsc_vector(f) -> PETSc.Vec:
@@ -115,26 +165,28 @@ def petsc_vector(f) -> PETSc.Vec:
 
 def create_vector(form) -> PETSc.Vec:
     """A PETSc vector laid out for the test space of a compiled linear form."""
-    return fem.petsc.create_vector(form)
+    return fem.petsc.create_vector(_parts(form)[0])
 
 
 def assemble_vector(b: PETSc.Vec, form) -> PETSc.Vec:
     """Assemble ``form`` into ``b``, overwriting it (DOLFINx *adds* into its vector)."""
     with b.localForm() as loc:
         loc.set(0.0)
-    fem.petsc.assemble_vector(b, form)
+    for part in _parts(form):
+        fem.petsc.assemble_vector(b, part)
     return b
 
 
 def create_matrix(form) -> PETSc.Mat:
     """A PETSc matrix with the sparsity of a compiled bilinear form."""
-    return fem.petsc.create_matrix(form)
+    return fem.petsc.create_matrix(_parts(form)[0])
 
 
 def assemble_matrix(A: PETSc.Mat, form) -> PETSc.Mat:
     """Assemble ``form`` into ``A`` (zeroed first)."""
     A.zeroEntries()
-    fem.petsc.assemble_matrix(A, form)
+    for part in _parts(form):
+        fem.petsc.assemble_matrix(A, part)
     A.assemble()
     return A
 
@@ -178,3 +230,30 @@ def interpolate_expression(f, expr) -> None:
     pts = f.function_space.element.interpolation_points
     pts = pts() if callable(pts) else pts
     f.interpolate(fem.Expression(expr, pts))
+
+
+def callback_exception(exc: BaseException) -> BaseException | None:
+    """The Python exception raised inside a PETSc callback that the solve's ``exc`` carries.
+
+    petsc4py 3.18 lets an exception raised in a TS/SNES callback (a guard's
+    ``NumericalFailure``, ``KeyboardInterrupt`` from SIGINT/SIGTERM) pass through
+    ``solve`` unchanged; petsc4py 3.22 raises ``PETSc.Error`` with the original as
+    ``__cause__``.  None if ``exc`` is a PETSc error of PETSc's own.
+    """
+    seen = set()
+    while isinstance(exc, PETSc.Error) and id(exc) not in seen:
+        seen.add(id(exc))
+        exc = exc.__cause__
+    return exc
+
+
+@contextlib.contextmanager
+def petsc_callbacks():
+    """Around a PETSc ``solve``: an exception raised in a callback leaves as itself."""
+    try:
+        yield
+    except PETSc.Error as exc:
+        orig = callback_exception(exc)
+        if orig is None:
+            raise
+        raise orig from None

@@ -202,7 +202,8 @@ class StaticSolver:
     def _solve(self, x: np.ndarray) -> bool:
         X = self.system.new_vector()
         X.getArray()[:] = x
-        self.snes.solve(None, X)
+        with compat.petsc_callbacks():
+            self.snes.solve(None, X)
         self.iterations += self.snes.getIterationNumber()
         ok = self.snes.getConvergedReason() > 0 and np.all(np.isfinite(X.getArray()))
         if ok:

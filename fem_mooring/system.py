@@ -17,6 +17,7 @@ from petsc4py import PETSc
 
 from . import compat
 from .ends import Force, Motion
+from .errors import NumericalFailure
 from .fluid import Fluid
 from .line import EndSpec, LineSpec
 from .mesh import END, START, build_mesh
@@ -141,6 +142,7 @@ class CableSystem:
                 line.tension.extra_damping = self.shock.nu * line.props.gamma0
         self._build_forms()
         self._build_layout()
+        self._check_assembly()
         if self.shock is not None:
             self.shock.setup()
 
@@ -173,9 +175,18 @@ class CableSystem:
         ds = ufl.Measure("ds", domain=self.mesh, subdomain_data=self.ftags, metadata=md)
         return dx, dxm, dS, ds
 
+    def _polynomial_measure(self):
+        """The cell measure for integrands that are products of two DG(P) fields (degree 2P).
+
+        Both rules integrate them exactly when the volume rule has degree ≥ 2P, so they take
+        the volume rule and the form keeps one rule per cell; below that, the nodal rule.
+        """
+        dx, dxm, _, _ = self._measures()
+        return dx if self.qdeg >= 2 * self.degree else dxm
+
     def line_residual(self, line: LineModel, u, udot, phi):
         """Residual pieces (R_r, R_q, R_v) of one line (paper Eqs. 1–2 in DG form)."""
-        dx, dxm, dS, ds = self._measures()
+        dx, _, dS, ds = self._measures()
         k = line.index
         st = self.state(line, u, udot)
         pr, pv, pq = _vec(phi, 0), _vec(phi, 3), _vec(phi, 6)
@@ -187,7 +198,7 @@ class CableSystem:
         lam_f = ufl.max_value(lam("+"), lam("-"))
         v, q = st.v, st.q
 
-        R_r = ufl.inner(v, pr) * dxm(k)
+        R_r = ufl.inner(v, pr) * self._polynomial_measure()(k)
 
         Fq = -ufl.avg(v) * npl + 0.5 * lam_f * (q("+") - q("-"))
         R_q = -ufl.inner(v, pq.dx(0)) * dx(k) - ufl.inner(Fq, pq("+") - pq("-")) * dS(k)
@@ -205,15 +216,23 @@ class CableSystem:
         return R_r, R_q, R_v
 
     def line_mass(self, line: LineModel, u, udot, phi):
-        """Mass form Σ ∫ (r_t·φ_r + (γ0 v_t + m_a (I − t tᵀ) v_t)·φ_v + q_t·φ_q) (Gauss rule)."""
+        """Mass form Σ ∫ (r_t·φ_r + (γ0 v_t + m_a (I − t tᵀ) v_t)·φ_v + q_t·φ_q) (Gauss rule).
+
+        The added-mass part (not polynomial: t = q/|q|) is integrated by the nodal rule, which
+        the explicit right-hand side inverts node by node; the rest is exact on either rule.
+        """
         _, dxm, _, _ = self._measures()
+        k = line.index
         st = self.state(line, u, udot)
         rt, vt, qt = _vec(udot, 0), _vec(udot, 3), _vec(udot, 6)
         pr, pv, pq = _vec(phi, 0), _vec(phi, 3), _vec(phi, 6)
         inertia = line.props.gamma0 * vt
+        m = (ufl.inner(rt, pr) + ufl.inner(inertia, pv) + ufl.inner(qt, pq)) * (
+            self._polynomial_measure()(k)
+        )
         if line.added_mass is not None:
-            inertia = inertia + line.added_mass.inertia(st, vt)
-        return (ufl.inner(rt, pr) + ufl.inner(inertia, pv) + ufl.inner(qt, pq)) * dxm(line.index)
+            m += ufl.inner(line.added_mass.inertia(st, vt), pv) * dxm(k)
+        return m
 
     def _build_forms(self):
         phi = ufl.TestFunction(self.V)
@@ -241,10 +260,8 @@ class CableSystem:
         self._implicit_forms = None
         ones = ufl.as_vector([1.0] * 9)
         _, dxm, _, _ = self._measures()
-        w = compat.assemble_vector(
-            compat.create_vector(compat.compile_form(ufl.inner(ones, phi) * dxm)),
-            compat.compile_form(ufl.inner(ones, phi) * dxm),
-        )
+        weight_form = compat.compile_form(ufl.inner(ones, phi) * dxm)
+        w = compat.assemble_vector(compat.create_vector(weight_form), weight_form)
         self.node_weight = w.getArray().reshape(-1, 9)[:, 0].copy()
         self.b = compat.create_vector(self.form_q if self.viscous else self.form_all)
         self.b2 = compat.create_vector(self.form_q if self.viscous else self.form_all)
@@ -287,6 +304,52 @@ class CableSystem:
         self.node_added_mass = ma
         self.has_added_mass = bool(np.any(ma > 0))
         self._inv_w = 1.0 / self.node_weight
+
+    def _check_assembly(self) -> None:
+        """Build-time self-check of the assembly against analytic per-line integrals.
+
+        One small form with the measures of the system's forms (nodal and volume cell rules,
+        interior facets, the line ends) is assembled; per line k it must give the nodal mass
+        Σ_i ∫ γ0 φ_i = γ0 L_k, the length ∫ 1 = L_k on the volume rule, one partition of unity
+        per interior facet (N_k − 1) and, at each end, the trace weights φ_i(0), φ_i(1) of
+        the end element (``end_weights``, the weights of the end force).  A DOLFINx that hands
+        a kernel the wrong cells fails here, before any time step.
+
+        Raises:
+            NumericalFailure: naming the line, the integral, the values and the DOLFINx version.
+        """
+        dx, dxm, dS, ds = self._measures()
+        phi = ufl.TestFunction(self.V)
+        form = None
+        for line in self.lines:
+            k = line.index
+            f = line.props.gamma0 * phi[3] * dxm(k) + phi[4] * dx(k) + phi[6]("+") * dS(k)
+            f += phi[0] * ds(START + k) + phi[1] * ds(END + k)
+            form = f if form is None else form + f
+        compiled = compat.compile_form(form)
+        b = compat.assemble_vector(compat.create_vector(compiled), compiled)
+        B = b.getArray().reshape(-1, 9)
+        for line, nodes in zip(self.lines, self.line_nodes, strict=True):
+            L, N = line.spec.length, line.spec.elements
+            start = np.zeros(nodes.shape)
+            end = np.zeros(nodes.shape)
+            start[0], end[-1] = line.end_weights
+            checks = [
+                ("nodal mass ∫ γ0 [kg]", B[nodes, 3].sum(), line.spec.gamma0 * L),
+                ("length ∫ 1 on the volume rule [m]", B[nodes, 4].sum(), L),
+                ("interior-facet traces [-]", B[nodes, 6].sum(), N - 1.0),
+                ("start-end trace weights [-]", B[nodes, 0], start),
+                ("end-end trace weights [-]", B[nodes, 1], end),
+            ]
+            for what, got, want in checks:
+                scale = max(np.max(np.abs(want)), 1.0)
+                if not np.allclose(got, want, rtol=1e-10, atol=1e-10 * scale):
+                    raise NumericalFailure(
+                        f"assembly self-check failed on line {line.spec.name!r}: {what} is "
+                        f"{np.round(got, 12).tolist()}, expected {np.round(want, 12).tolist()}; "
+                        f"DOLFINx {compat.dolfinx.__version__} assembles these forms wrongly"
+                        " (a kernel given the wrong cells?), so no result would be valid"
+                    )
 
     # ----------------------------------------------------------------- RHS -----------
     def prepare_step(self, x: np.ndarray) -> None:

@@ -19,8 +19,8 @@ from collections.abc import Callable
 import numpy as np
 from petsc4py import PETSc
 
+from . import compat, guards
 from . import energy as _energy
-from . import guards
 from .errors import NumericalFailure, SceneError
 from .viscosity import FrontGuard
 
@@ -352,7 +352,8 @@ class Integrator:
         ts.setMaxTime(self._targets[-1])
         ts.setConvergedReason(PETSc.TS.ConvergedReason.ITERATING)
         try:
-            ts.solve(x)
+            with compat.petsc_callbacks():  # a guard's failure or a signal leaves as itself
+                ts.solve(x)
         except PETSc.Error as exc:
             raise NumericalFailure(
                 f"TS failed at t = {ts.getTime():.6g} s ({_first_line(exc)}"

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import sys
 from pathlib import Path
 
@@ -14,6 +15,12 @@ CASES = ROOT / "cases"
 def run_cmd(scene: str, *args: str) -> list[str]:
     """``python -m fem_mooring run cases/<scene> <args>`` with this interpreter."""
     return [sys.executable, "-m", "fem_mooring", "run", str(CASES / scene), *args]
+
+
+def cli_env(**extra: str) -> dict[str, str]:
+    """The environment of a spawned command: this one (HOME and all: Open MPI 5's MPI_Init
+    aborts without HOME) with ``PYTHONPATH`` set to the checkout under test."""
+    return {**os.environ, "PYTHONPATH": str(ROOT), **extra}
 
 
 def scene_paths(d, prefix=()) -> list[tuple]:

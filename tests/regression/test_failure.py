@@ -6,7 +6,7 @@ import sys
 
 import h5py
 
-from tests.helpers import CASES, ROOT
+from tests.helpers import CASES, cli_env
 
 
 def test_cfl_violation_is_diagnosed_and_partial_results_kept(tmp_path):
@@ -26,9 +26,7 @@ def test_cfl_violation_is_diagnosed_and_partial_results_kept(tmp_path):
         "--out",
         str(out),
     ]
-    p = subprocess.run(
-        cmd, capture_output=True, text=True, env={"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin"}
-    )
+    p = subprocess.run(cmd, capture_output=True, text=True, env=cli_env())
     assert p.returncode == 3, p.stderr[-2000:]
     err = p.stderr
     assert "Traceback" not in err

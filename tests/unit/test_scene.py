@@ -8,7 +8,7 @@ import tomllib
 
 from fem_mooring.errors import SceneError
 from fem_mooring.scene import apply_overrides, load, parse
-from tests.helpers import CASES, ROOT
+from tests.helpers import CASES, cli_env
 
 BASE = tomllib.loads((CASES / "line2_cyclic.toml").read_text())
 
@@ -109,7 +109,7 @@ def test_cli_bad_input_exits_2_without_traceback(tmp_path):
         capture_output=True,
         text=True,
         cwd=tmp_path,
-        env={"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin"},
+        env=cli_env(),
     )
     assert p.returncode == 2
     assert "lines[0].elements" in p.stderr and "Traceback" not in p.stderr

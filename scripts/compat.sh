@@ -1,0 +1,187 @@
+#!/usr/bin/env bash
+# Compatibility check in a Debian chroot: `make test` and `make demo` of the current commit
+# on another Debian suite, printed beside the same run on this machine.
+#
+#   scripts/compat.sh SUITE        SUITE: trixie (Debian 13, DOLFINx 0.9) or sid (unstable)
+#
+# Needs root (debootstrap, chroot, mounts) and debootstrap.  The chroot is built once from
+# this machine's Debian mirror and cached outside the repository in
+# ${COMPAT_CACHE:-/var/cache/fem_mooring-compat}/SUITE; the system packages are installed
+# into it by scripts/setup.sh on the first run and kept.  Every run clones the current commit
+# (HEAD: uncommitted changes are not part of the check) into the chroot, so the check sees what
+# a new clone sees.  The host's CA bundle, pip configuration and proxy variables are copied in
+# so that apt and pip reach the same servers as on this machine.
+#
+# Environment: COMPAT_CACHE (cache root), COMPAT_MIRROR (Debian mirror URL; default: the
+# first .../debian URI of /etc/apt/sources.list*), COMPAT_HOST=0 (skip the run on this
+# machine; its logs are cached per commit otherwise), COMPAT_TARGETS (default "test demo").
+set -euo pipefail
+cd "$(dirname "$0")/.."
+REPO=$(pwd)
+
+SUITE=${1:?usage: scripts/compat.sh SUITE (trixie | sid)}
+case "$SUITE" in
+  debian13) SUITE=trixie ;;
+  unstable) SUITE=sid ;;
+esac
+CACHE=${COMPAT_CACHE:-/var/cache/fem_mooring-compat}
+ROOT=$CACHE/$SUITE
+TARGETS=${COMPAT_TARGETS:-test demo}
+COMMIT=$(git rev-parse HEAD)
+SHORT=$(git rev-parse --short HEAD)
+LOGS=$REPO/results/compat/$SUITE
+mkdir -p "$CACHE" "$LOGS"
+
+[ "$(id -u)" -eq 0 ] || { echo "compat.sh: needs root (debootstrap, chroot)" >&2; exit 2; }
+command -v debootstrap >/dev/null || {
+  echo "compat.sh: debootstrap is missing (apt-get install debootstrap)" >&2; exit 2; }
+if [ -n "$(git status --porcelain --untracked-files=no)" ]; then
+  echo "compat.sh: note: uncommitted changes are not checked (the chroot clones $SHORT)" >&2
+fi
+
+# ---------------------------------------------------------------- the mirror -------
+mirror() {
+  [ -n "${COMPAT_MIRROR:-}" ] && { echo "$COMPAT_MIRROR"; return; }
+  local f u
+  for f in /etc/apt/sources.list /etc/apt/sources.list.d/*.list /etc/apt/sources.list.d/*.sources; do
+    [ -f "$f" ] || continue
+    u=$(grep -hoE '^(deb[[:space:]]+(\[[^]]*\][[:space:]]+)?|URIs:[[:space:]]*)[a-z]+://[^[:space:]]*/debian/?([[:space:]]|$)' "$f" \
+      | grep -oE '[a-z]+://[^[:space:]]*/debian/?' | head -n1 || true)
+    [ -n "$u" ] && { echo "${u%/}"; return; }
+  done
+  echo "http://deb.debian.org/debian"
+}
+MIRROR=$(mirror)
+
+# ---------------------------------------------------------------- the chroot -------
+if [ ! -f "$ROOT/.compat-bootstrap" ]; then
+  echo "== debootstrap $SUITE from $MIRROR into $ROOT"
+  rm -rf "$ROOT.tmp"
+  debootstrap --variant=minbase --include=ca-certificates,git,make \
+    "$SUITE" "$ROOT.tmp" "$MIRROR" > "$CACHE/$SUITE.debootstrap.log" 2>&1 || {
+    tail -n 20 "$CACHE/$SUITE.debootstrap.log" >&2
+    echo "compat.sh: debootstrap failed (log: $CACHE/$SUITE.debootstrap.log)" >&2; exit 1; }
+  rm -rf "$ROOT"
+  mv "$ROOT.tmp" "$ROOT"
+  touch "$ROOT/.compat-bootstrap"
+fi
+echo "deb $MIRROR $SUITE main" > "$ROOT/etc/apt/sources.list"
+if [ "$SUITE" = sid ]; then
+  # unstable's Release file may be past its Valid-Until date on a snapshot mirror
+  echo 'Acquire::Check-Valid-Until "false";' > "$ROOT/etc/apt/apt.conf.d/99compat"
+fi
+cp /etc/resolv.conf "$ROOT/etc/resolv.conf" 2>/dev/null || true
+cp /etc/hosts "$ROOT/etc/hosts" 2>/dev/null || true
+if [ -f /etc/ssl/certs/ca-certificates.crt ]; then
+  mkdir -p "$ROOT/usr/local/share/ca-certificates" "$ROOT/etc/ssl/certs"
+  cp /etc/ssl/certs/ca-certificates.crt "$ROOT/usr/local/share/ca-certificates/host-bundle.crt"
+  cp /etc/ssl/certs/ca-certificates.crt "$ROOT/etc/ssl/certs/ca-certificates.crt"
+fi
+[ -f /etc/pip.conf ] && cp /etc/pip.conf "$ROOT/etc/pip.conf"
+for d in "$HOME/.config/pip" "$HOME/.pip"; do
+  if [ -d "$d" ]; then
+    mkdir -p "$ROOT/root/$(dirname "${d#"$HOME"/}")"
+    cp -r "$d" "$ROOT/root/${d#"$HOME"/}"
+  fi
+done
+
+MOUNTS=()
+cleanup() {
+  local i
+  for ((i = ${#MOUNTS[@]} - 1; i >= 0; i--)); do umount -l "${MOUNTS[i]}" 2>/dev/null || true; done
+}
+trap cleanup EXIT
+mnt() {  # mnt TARGET mount-args...
+  local t=$ROOT$1; shift
+  mkdir -p "$t"
+  mount "$@" "$t"
+  MOUNTS+=("$t")
+}
+mnt /proc -t proc proc
+mnt /sys -t sysfs sysfs
+mnt /dev --bind /dev
+mnt /dev/pts --bind /dev/pts
+mnt /dev/shm -t tmpfs tmpfs
+
+# A complete, minimal environment: HOME for Open MPI 5, plus the host's proxy and pip settings.
+CENV=(HOME=/root PATH=/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin
+  LANG=C.UTF-8 TERM=dumb DEBIAN_FRONTEND=noninteractive
+  OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1)
+while IFS='=' read -r name value; do
+  case "$name" in
+    http_proxy | https_proxy | no_proxy | HTTP_PROXY | HTTPS_PROXY | NO_PROXY | ALL_PROXY | all_proxy \
+      | PIP_INDEX_URL | PIP_EXTRA_INDEX_URL | PIP_TRUSTED_HOST | PIP_DEFAULT_TIMEOUT | PIP_CERT \
+      | PIP_DISABLE_PIP_VERSION_CHECK | REQUESTS_CA_BUNDLE | SSL_CERT_FILE | CURL_CA_BUNDLE)
+      CENV+=("$name=$value") ;;
+  esac
+done < <(env)
+hostpy() { bash -c "$1"; }
+inchroot() { chroot "$ROOT" /usr/bin/env -i "${CENV[@]}" bash -c "$1"; }
+
+if [ ! -f "$ROOT/.compat-ca" ]; then
+  inchroot "update-ca-certificates >/dev/null 2>&1 || true"
+  cp /etc/ssl/certs/ca-certificates.crt "$ROOT/etc/ssl/certs/ca-certificates.crt"
+  touch "$ROOT/.compat-ca"
+fi
+
+# ------------------------------------------------------------- the checkout -------
+echo "== $SUITE: clone $SHORT into $ROOT/build/fem_mooring"
+rm -rf "$ROOT/build/fem_mooring"
+mkdir -p "$ROOT/build"
+git clone -q --no-hardlinks "$REPO" "$ROOT/build/fem_mooring"
+git -C "$ROOT/build/fem_mooring" checkout -q "$COMMIT"
+
+run_targets() {  # run_targets LABEL LOGDIR RUNNER PREFIX: RUNNER "PREFIX make TARGET"
+  local label=$1 logdir=$2 runner=$3 prefix=$4 t rc
+  for t in $TARGETS; do
+    echo "== $label: make $t (log: $logdir/$t.log)"
+    set +e
+    "$runner" "$prefix make $t" > "$logdir/$t.log" 2>&1
+    rc=$?
+    set -e
+    echo "$rc" > "$logdir/$t.rc"
+    echo "   exit $rc"
+  done
+}
+# the chroot: apt (via scripts/setup.sh) keeps its packages in the cached chroot
+run_targets "$SUITE" "$LOGS" inchroot "cd /build/fem_mooring &&"
+
+# this machine, same commit, in a clean clone (cached per commit)
+HOSTLOGS=$CACHE/host/$COMMIT
+if [ "${COMPAT_HOST:-1}" != 0 ] && [ ! -f "$HOSTLOGS/done" ]; then
+  mkdir -p "$HOSTLOGS"
+  rm -rf "$CACHE/host/src"
+  git clone -q "$REPO" "$CACHE/host/src"
+  git -C "$CACHE/host/src" checkout -q "$COMMIT"
+  hostrun() { (cd "$CACHE/host/src" && env HOME="$HOME" bash -c "$1"); }
+  run_targets "host" "$HOSTLOGS" hostrun ""
+  touch "$HOSTLOGS/done"
+fi
+
+# ------------------------------------------------------------------ summary -------
+versions() {  # versions RUNNER
+  "$1" "python3 -c 'import dolfinx, petsc4py, numpy, sys; \
+print(\"python\", sys.version.split()[0], \"dolfinx\", dolfinx.__version__, \
+\"petsc4py\", petsc4py.__version__, \"numpy\", numpy.__version__)'" 2>/dev/null || echo "(versions n/a)"
+}
+summary() {  # summary LOGDIR
+  local d=$1
+  if [ -f "$d/test.log" ]; then
+    echo "  make test (exit $(cat "$d/test.rc")): $(grep -E '^=+ .*(passed|failed|error).* in ' "$d/test.log" | tail -n1)"
+  fi
+  if [ -f "$d/demo.log" ]; then
+    echo "  make demo (exit $(cat "$d/demo.rc")):"
+    grep -vE '^(\.venv|make|/|  *$)' "$d/demo.log" | tail -n 12 | sed 's/^/    /'
+  fi
+}
+echo
+echo "================ compatibility summary, commit $SHORT ================"
+echo "Debian $SUITE (chroot $ROOT): $(versions inchroot)"
+summary "$LOGS"
+if [ -f "$HOSTLOGS/done" ]; then
+    echo "this machine ($(. /etc/os-release && echo "$PRETTY_NAME")): $(versions hostpy)"
+  summary "$HOSTLOGS"
+fi
+fail=0
+for t in $TARGETS; do [ "$(cat "$LOGS/$t.rc")" = 0 ] || fail=1; done
+exit $fail
