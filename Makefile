@@ -4,7 +4,7 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.setup-stamp
 OUT    ?= results
 
-.PHONY: setup peers demo test verify lint format bench trade clean
+.PHONY: setup peers demo test verify lint format bench trade clean compat compat-debian13 compat-sid
 
 setup: $(STAMP)
 
@@ -41,6 +41,18 @@ lint: setup
 
 format: setup
 	$(VENV)/bin/ruff format fem_mooring buoy verification tests
+
+# `make test` and `make demo` of the current commit in a Debian chroot (root, debootstrap),
+# beside the same run on this machine: SUITE=trixie (Debian 13) or sid.  See CONTRIBUTING.md.
+SUITE ?= trixie
+compat:
+	bash scripts/compat.sh $(SUITE)
+
+compat-debian13:
+	bash scripts/compat.sh trixie
+
+compat-sid:
+	bash scripts/compat.sh sid
 
 clean:
 	rm -rf $(VENV) $(OUT) .pytest_cache
