@@ -71,7 +71,8 @@ def interval_mesh(points: np.ndarray, cells: np.ndarray):
     import basix.ufl
 
     coord = ufl.Mesh(basix.ufl.element("Lagrange", "interval", 1, shape=(1,)))
-    return dmesh.create_mesh(MPI.COMM_SELF, cells, x, coord)
+    # 0.9: create_mesh(comm, cells, x, e); 0.10+: create_mesh(comm, cells, e, x)
+    return dmesh.create_mesh(MPI.COMM_SELF, cells=cells, x=x, e=coord)
 
 
 def facet_tags(domain, entities: np.ndarray, values: np.ndarray):
@@ -165,7 +166,10 @@ def petsc_vector(f) -> PETSc.Vec:
 
 def create_vector(form) -> PETSc.Vec:
     """A PETSc vector laid out for the test space of a compiled linear form."""
-    return fem.petsc.create_vector(_parts(form)[0])
+    form = _parts(form)[0]
+    if VERSION >= (0, 11):  # 0.11 lays a vector out by its function space, not a form
+        return fem.petsc.create_vector(form.function_spaces[0])
+    return fem.petsc.create_vector(form)
 
 
 def assemble_vector(b: PETSc.Vec, form) -> PETSc.Vec:
@@ -205,6 +209,8 @@ def cell_vertex_coordinates(domain, cell: int) -> np.ndarray:
     """Coordinates (first component) of the two vertices of an interval cell."""
     if LEGACY:
         gdofs = domain.geometry.dofmap.links(cell)
+    elif VERSION >= (0, 11):  # one geometry dofmap per cell type; ``dofmap`` is deprecated
+        gdofs = domain.geometry.dofmaps[0][cell]
     else:
         gdofs = domain.geometry.dofmap[cell]
     return domain.geometry.x[gdofs, 0].copy()
