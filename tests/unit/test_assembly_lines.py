@@ -1,10 +1,10 @@
 """Per-line integrals of a two-line system against their analytic values.
 
 Two lines of different length, element count and mass share one mesh and one compiled form;
-the residual mixes the nodal rule (degree 2P + 1) with the volume rule (2P + 2).  A DOLFINx
-that hands a kernel the cells of another subdomain (DOLFINx 0.9.0 with two rules on one cell
-tag: line 1's mass terms dropped, line 2's counted twice) fails every assertion below, on
-every platform, without a full run.
+the implicit form mixes the nodal rule (degree 2P + 1, the added mass) with the volume rule
+(2P + 2).  An assembly that hands a kernel the cells of another line (DOLFINx 0.9.0 with two
+rules on one cell tag: one line's integrals counted twice, the other's dropped) fails here,
+on every platform, in seconds (the system is from ``verification.quadrature_rules``).
 """
 
 from __future__ import annotations
@@ -14,39 +14,8 @@ import math
 import numpy as np
 import pytest
 
-from fem_mooring.laws import make_law
-from fem_mooring.line import EndSpec, LineSpec
-from fem_mooring.system import CableSystem, Environment
-
-G, RHO = 9.81, 1025.0
-LINES = [  # name, L [m], N, γ0 [kg/m], ρ_c [kg/m³], C_Mn, end force [N]
-    ("a", 30.0, 7, 2.0, 1380.0, 1.0, (0.0, 80.0, 50.0)),
-    ("b", 45.0, 5, 5.5, 7850.0, None, (0.0, -30.0, -20.0)),
-]
-DIAMETER = 0.1
-
-
-def _system(degree: int) -> CableSystem:
-    specs = []
-    for name, L, N, g0, rho_c, cmn, force in LINES:
-        terms = {"gravity": {}}
-        if cmn is not None:
-            terms["added_mass"] = {"cmn": cmn}
-        specs.append(
-            LineSpec(
-                name,
-                L,
-                N,
-                make_law("linear", EA=1e6),
-                g0,
-                DIAMETER,
-                rho_c,
-                terms,
-                EndSpec("fixed", np.array([0.0, 0.0, -80.0])),
-                EndSpec("force", force=np.array(force)),
-            )
-        )
-    return CableSystem(specs, degree=degree, env=Environment(g=G, rho=RHO, depth=200.0))
+from fem_mooring.system import CableSystem
+from verification.quadrature_rules import DIAMETER, LINES, RHO, G, two_line_system
 
 
 def _state(s: CableSystem) -> np.ndarray:
@@ -74,7 +43,7 @@ def _end_weights(degree: int) -> np.ndarray:
 
 @pytest.fixture(scope="module", params=[2])
 def system(request):
-    return _system(request.param)
+    return two_line_system(request.param)
 
 
 def test_rules_differ(system):
