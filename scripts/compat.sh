@@ -32,6 +32,8 @@ SHORT=$(git rev-parse --short HEAD)
 LOGS=$REPO/results/compat/$SUITE
 mkdir -p "$CACHE" "$LOGS"
 
+exec 9> "$CACHE/$SUITE.lock"
+flock -n 9 || { echo "compat.sh: another check of $SUITE is running ($CACHE/$SUITE.lock)" >&2; exit 2; }
 [ "$(id -u)" -eq 0 ] || { echo "compat.sh: needs root (debootstrap, chroot)" >&2; exit 2; }
 command -v debootstrap >/dev/null || {
   echo "compat.sh: debootstrap is missing (apt-get install debootstrap)" >&2; exit 2; }
@@ -91,9 +93,10 @@ cleanup() {
   for ((i = ${#MOUNTS[@]} - 1; i >= 0; i--)); do umount -l "${MOUNTS[i]}" 2>/dev/null || true; done
 }
 trap cleanup EXIT
-mnt() {  # mnt TARGET mount-args...
+mnt() {  # mnt TARGET mount-args...  (a mount already there is used and left alone)
   local t=$ROOT$1; shift
   mkdir -p "$t"
+  mountpoint -q "$t" && return 0
   mount "$@" "$t"
   MOUNTS+=("$t")
 }
