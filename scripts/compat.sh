@@ -16,6 +16,8 @@
 # first .../debian URI of /etc/apt/sources.list*), COMPAT_HOST=0 (skip the run on this
 # machine; its logs are cached per commit otherwise), COMPAT_TARGETS (default "test demo").
 set -euo pipefail
+
+main() {  # the whole script, parsed before it runs (an edit during a run cannot derail it)
 cd "$(dirname "$0")/.."
 REPO=$(pwd)
 
@@ -167,24 +169,56 @@ versions() {  # versions RUNNER
 print(\"python\", sys.version.split()[0], \"dolfinx\", dolfinx.__version__, \
 \"petsc4py\", petsc4py.__version__, \"numpy\", numpy.__version__)'" 2>/dev/null || echo "(versions n/a)"
 }
-summary() {  # summary LOGDIR
-  local d=$1
-  if [ -f "$d/test.log" ]; then
-    echo "  make test (exit $(cat "$d/test.rc")): $(grep -E '^=+ .*(passed|failed|error).* in ' "$d/test.log" | tail -n1)"
-  fi
-  if [ -f "$d/demo.log" ]; then
-    echo "  make demo (exit $(cat "$d/demo.rc")):"
-    grep -vE '^(\.venv|make|/|  *$)' "$d/demo.log" | tail -n 12 | sed 's/^/    /'
-  fi
+summary() {  # summary LABEL LOGDIR [LABEL LOGDIR]: pytest lines, then the demo side by side
+  python3 - "$@" <<'PY'
+import json, re, sys
+from pathlib import Path
+
+KEYS = ("status", "T0_B", "T0_C", "tension_range_B", "tension_range_C", "surge_amplitude",
+        "heave_amplitude", "pitch_amplitude", "phase_x", "steps")
+args = sys.argv[1:]
+runs = [(args[i], Path(args[i + 1])) for i in range(0, len(args), 2)]
+def rc(d, t):
+    f = d / f"{t}.rc"
+    return f.read_text().strip() if f.exists() else "-"
+def demo(d):
+    f = d / "demo.log"
+    if not f.exists():
+        return {}
+    m = re.search(r"^\{$.*?^\}$", f.read_text(errors="replace"), re.S | re.M)
+    try:
+        return json.loads(m.group(0)) if m else {}
+    except ValueError:
+        return {}
+for label, d in runs:
+    f = d / "test.log"
+    lines = [ln for ln in f.read_text(errors="replace").splitlines()
+             if re.match(r"^=+ .*(passed|failed|error).* in ", ln)] if f.exists() else []
+    print(f"{label}: make test exit {rc(d, 'test')}: {lines[-1].strip('= ') if lines else '-'}")
+    if f.exists():
+        for ln in f.read_text(errors="replace").splitlines():
+            if ln.startswith(("FAILED ", "ERROR ")):
+                print("    " + ln)
+sums = [demo(d) for _, d in runs]
+print("make demo " + ", ".join(f"{label} exit {rc(d, 'demo')}" for label, d in runs))
+print(f"  {'':18}" + "".join(f"{label:>24}" for label, _ in runs))
+for k in KEYS:
+    vals = [s.get(k, "-") for s in sums]
+    print(f"  {k:18}" + "".join(f"{v:>24.10g}" if isinstance(v, float) else f"{v!s:>24}" for v in vals))
+PY
 }
 echo
 echo "================ compatibility summary, commit $SHORT ================"
-echo "Debian $SUITE (chroot $ROOT): $(versions inchroot)"
-summary "$LOGS"
+echo "$SUITE (chroot $ROOT): $(versions inchroot)"
 if [ -f "$HOSTLOGS/done" ]; then
-    echo "this machine ($(. /etc/os-release && echo "$PRETTY_NAME")): $(versions hostpy)"
-  summary "$HOSTLOGS"
+  echo "this machine ($(. /etc/os-release && echo "$PRETTY_NAME")): $(versions hostpy)"
+  summary "$SUITE" "$LOGS" "this machine" "$HOSTLOGS"
+else
+  summary "$SUITE" "$LOGS"
 fi
 fail=0
 for t in $TARGETS; do [ "$(cat "$LOGS/$t.rc")" = 0 ] || fail=1; done
 exit $fail
+}
+
+main "$@"
