@@ -12,7 +12,7 @@ from fem_mooring.runner import build_system
 from fem_mooring.scene import load
 from fem_mooring.statics import StaticSolver
 from fem_mooring.timestepping import Integrator
-from tests.helpers import CASES, ROOT
+from tests.helpers import CASES, cli_env
 from verification import extremes_cells as ec
 
 
@@ -39,9 +39,7 @@ def test_cfl_above_the_bound_is_refused_by_the_command():
         "--out",
         "/nonexistent/never-written",
     ]
-    p = subprocess.run(
-        cmd, capture_output=True, text=True, env={"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin"}
-    )
+    p = subprocess.run(cmd, capture_output=True, text=True, env=cli_env())
     assert p.returncode == 2, p.stderr[-2000:]
     assert "Traceback" not in p.stderr
     assert "time.cfl" in p.stderr and "stability bound 1.2" in p.stderr
