@@ -26,6 +26,8 @@ from mpi4py import MPI
 from petsc4py import PETSc
 
 VERSION = tuple(int(p) for p in dolfinx.__version__.split(".")[:2])
+PETSC_VERSION = tuple(PETSc.Sys.getVersion())
+"""(major, minor, subminor) of the PETSc that petsc4py runs on."""
 LEGACY = VERSION < (0, 8)
 """True on DOLFINx < 0.8 (the 0.5.x API: VectorFunctionSpace, Function.vector)."""
 
@@ -263,3 +265,22 @@ def petsc_callbacks():
         if orig is None:
             raise
         raise orig from None
+
+
+RENAMED_OPTIONS = {"ts_ssp_nstages": "ts_ssp_num_stages", "ts_dt": "ts_time_step"}
+"""PETSc options the project names as PETSc 3.18–3.22 do, with their newer names (PETSc
+3.25 ignores ``-ts_ssp_nstages``: SSP would run its default 9 stages instead of 4)."""
+
+
+def alias_petsc_options(opts: PETSc.Options, inserted: list) -> None:
+    """After 3.22, set each renamed option in ``opts`` under its new name as well.
+
+    The old name stays set, so a PETSc that still reads it sees the same value; each new
+    name set here is appended to ``inserted`` (deleted by the caller after set-up).
+    """
+    if PETSC_VERSION[:2] <= (3, 22):
+        return
+    for old, new in RENAMED_OPTIONS.items():
+        if opts.hasName(old) and not opts.hasName(new):
+            opts.setValue(new, opts.getString(old))
+            inserted.append(new)

@@ -120,6 +120,8 @@ def stability_function(scheme: Scheme, z: np.ndarray) -> np.ndarray:
     """
     from petsc4py import PETSc
 
+    from . import compat
+
     z = np.asarray(z, dtype=complex).ravel()
     a, b = z.real.copy(), z.imag.copy()
     prefix = "fem_mooring_stability_"
@@ -129,6 +131,7 @@ def stability_function(scheme: Scheme, z: np.ndarray) -> np.ndarray:
     opts["ts_adapt_type"] = "none"
     for k, v in scheme.options:
         opts[k] = v
+    compat.alias_petsc_options(opts, keys)
 
     def rhs(ts, t, Y, F):
         y = Y.getArray(readonly=True).reshape(-1, 2)

@@ -98,6 +98,7 @@ class Integrator:
         defaults.update(options or {})
         for k, v in defaults.items():
             _set_default(opts, k, v, ins)
+        compat.alias_petsc_options(opts, ins)  # names PETSc changed after 3.22
         try:
             ts = self._create_ts(system, opts, prefix, dt, user_dt, ins)
         except PETSc.Error as exc:
