@@ -1,8 +1,10 @@
 """Every DOLFINx-version-specific call of the project, in one place.
 
-The project runs on DOLFINx 0.5.2 (Debian 12) and on 0.9/0.10 (Debian 13).  Code
-elsewhere calls only the functions here for element creation, mesh creation, mesh
-tags, forms, PETSc vectors and assembly.
+The project runs on DOLFINx 0.5.2 (Debian 12), 0.9.0 (Debian 13) and 0.11.0 (Debian
+unstable), with petsc4py 3.18, 3.22 and 3.25 (``docs/theory.md`` §8).  Code elsewhere calls
+only the functions here for element creation, mesh creation, mesh tags, forms (one
+quadrature rule per integration domain), PETSc vectors and assembly, PETSc option names
+and the exceptions of PETSc callbacks.
 
 Known FFCx 0.5 trap: compiling the Jacobian of some 1D facet integrals fails with
 ``AttributeError: 'LiteralFloat' object has no attribute 'args'`` (raised in
@@ -73,7 +75,7 @@ def interval_mesh(points: np.ndarray, cells: np.ndarray):
     import basix.ufl
 
     coord = ufl.Mesh(basix.ufl.element("Lagrange", "interval", 1, shape=(1,)))
-    # 0.9: create_mesh(comm, cells, x, e); 0.10+: create_mesh(comm, cells, e, x)
+    # 0.9: create_mesh(comm, cells, x, e); 0.11: create_mesh(comm, cells, e, x)
     return dmesh.create_mesh(MPI.COMM_SELF, cells=cells, x=x, e=coord)
 
 
@@ -128,7 +130,8 @@ def compile_form(form):
 
     A form whose integrals carry different quadrature rules (``metadata``) on the same
     integration domain gets more than one kernel per subdomain id, and DOLFINx 0.9.0 hands
-    such kernels the wrong cells (line 1's terms dropped, line 2's counted twice, no error).
+    such kernels the wrong cells (one line's integrals counted twice, another's dropped, no
+    error; ``python3 -m verification.quadrature_rules`` shows it).
     So a form with several rules is compiled as one form per rule (a :class:`FormSum`) and
     assembled part by part: every kernel of every compiled form has a subdomain id of its
     own on every DOLFINx version.  A form with one rule compiles to a plain ``fem.Form``.
