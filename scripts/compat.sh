@@ -129,6 +129,13 @@ if [ ! -f "$ROOT/.compat-ca" ]; then
   touch "$ROOT/.compat-ca"
 fi
 
+# A run killed during a JIT compile leaves a .c without its .so in the FFCx cache, and FFCx
+# then waits for that compile until it times out; under the lock no compile is in flight.
+for c in "$ROOT"/root/.cache/fenics/*.c; do
+  [ -e "$c" ] || continue
+  compgen -G "${c%.c}*.so" >/dev/null || rm -f "$c"
+done
+
 # ------------------------------------------------------------- the checkout -------
 echo "== $SUITE: clone $SHORT into $ROOT/build/fem_mooring"
 rm -rf "$ROOT/build/fem_mooring"
