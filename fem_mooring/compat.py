@@ -1,8 +1,10 @@
 """Every DOLFINx-version-specific call of the project, in one place.
 
-The project runs on DOLFINx 0.5.2 (Debian 12) and on 0.9/0.10 (Debian 13).  Code
-elsewhere calls only the functions here for element creation, mesh creation, mesh
-tags, forms, PETSc vectors and assembly.
+The project runs on DOLFINx 0.5.2 (Debian 12), 0.9.0 (Debian 13) and 0.11.0 (Debian
+unstable), with petsc4py 3.18, 3.22 and 3.25 (``docs/theory.md`` §8).  Code elsewhere calls
+only the functions here for element creation, mesh creation, mesh tags, forms (one
+quadrature rule per integration domain), PETSc vectors and assembly, PETSc option names
+and the exceptions of PETSc callbacks.
 
 Known FFCx 0.5 trap: compiling the Jacobian of some 1D facet integrals fails with
 ``AttributeError: 'LiteralFloat' object has no attribute 'args'`` (raised in
@@ -14,6 +16,8 @@ triggers the trap shows up as a failing test (see ``docs/theory.md`` §7).
 
 from __future__ import annotations
 
+import contextlib
+
 import dolfinx
 import dolfinx.fem.petsc  # noqa: F401  (registers fem.petsc)
 import numpy as np
@@ -24,6 +28,8 @@ from mpi4py import MPI
 from petsc4py import PETSc
 
 VERSION = tuple(int(p) for p in dolfinx.__version__.split(".")[:2])
+PETSC_VERSION = tuple(PETSc.Sys.getVersion())
+"""(major, minor, subminor) of the PETSc that petsc4py runs on."""
 LEGACY = VERSION < (0, 8)
 """True on DOLFINx < 0.8 (the 0.5.x API: VectorFunctionSpace, Function.vector)."""
 
@@ -69,7 +75,8 @@ def interval_mesh(points: np.ndarray, cells: np.ndarray):
     import basix.ufl
 
     coord = ufl.Mesh(basix.ufl.element("Lagrange", "interval", 1, shape=(1,)))
-    return dmesh.create_mesh(MPI.COMM_SELF, cells, x, coord)
+    # 0.9: create_mesh(comm, cells, x, e); 0.11: create_mesh(comm, cells, e, x)
+    return dmesh.create_mesh(MPI.COMM_SELF, cells=cells, x=x, e=coord)
 
 
 def facet_tags(domain, entities: np.ndarray, values: np.ndarray):
@@ -103,9 +110,58 @@ def constant(domain, value):
     )
 
 
+class FormSum:
+    """A form compiled as several forms, each with one quadrature rule (see :func:`compile_form`).
+
+    Assembly adds the parts into one vector or matrix; the first part is the one whose
+    integration domains cover those of every other part (its layout and sparsity hold all).
+    """
+
+    def __init__(self, parts):
+        self.parts = parts
+
+
+def _rule(integral) -> str:
+    return repr(sorted(integral.metadata().items()))
+
+
 def compile_form(form):
-    """Compile a UFL form once (JIT-cached on disk by FFCx)."""
-    return fem.form(form)
+    """Compile a UFL form once (JIT-cached on disk by FFCx), one quadrature rule per domain.
+
+    A form whose integrals carry different quadrature rules (``metadata``) on the same
+    integration domain gets more than one kernel per subdomain id, and DOLFINx 0.9.0 hands
+    such kernels the wrong cells (one line's integrals counted twice, another's dropped, no
+    error; ``python3 -m verification.quadrature_rules`` shows it).
+    So a form with several rules is compiled as one form per rule (a :class:`FormSum`) and
+    assembled part by part: every kernel of every compiled form has a subdomain id of its
+    own on every DOLFINx version.  A form with one rule compiles to a plain ``fem.Form``.
+    """
+    groups: dict[str, list] = {}
+    for itg in form.integrals():
+        groups.setdefault(_rule(itg), []).append(itg)
+    if len(groups) <= 1:
+        return fem.form(form)
+    from ufl.algorithms import expand_derivatives
+
+    parts = []
+    for integrals in groups.values():
+        part = expand_derivatives(ufl.Form(integrals))
+        if part.integrals():  # a derivative may vanish on one rule's integrals
+            parts.append(part)
+    if len(parts) == 1:
+        return fem.form(parts[0])
+    domains = [{(i.integral_type(), i.subdomain_id()) for i in p.integrals()} for p in parts]
+    order = sorted(range(len(parts)), key=lambda i: -len(domains[i]))
+    if any(not domains[i] <= domains[order[0]] for i in order[1:]):
+        raise ValueError(
+            "compile_form: no rule's integrals cover the domains of the others; "
+            "give every rule its own form"
+        )
+    return FormSum([fem.form(parts[i]) for i in order])
+
+
+def _parts(form) -> list:
+    return form.parts if isinstance(form, FormSum) else [form]
 
 
 def petsc_vector(f) -> PETSc.Vec:
@@ -115,6 +171,9 @@ def petsc_vector(f) -> PETSc.Vec:
 
 def create_vector(form) -> PETSc.Vec:
     """A PETSc vector laid out for the test space of a compiled linear form."""
+    form = _parts(form)[0]
+    if VERSION >= (0, 11):  # 0.11 lays a vector out by its function space, not a form
+        return fem.petsc.create_vector(form.function_spaces[0])
     return fem.petsc.create_vector(form)
 
 
@@ -122,19 +181,21 @@ def assemble_vector(b: PETSc.Vec, form) -> PETSc.Vec:
     """Assemble ``form`` into ``b``, overwriting it (DOLFINx *adds* into its vector)."""
     with b.localForm() as loc:
         loc.set(0.0)
-    fem.petsc.assemble_vector(b, form)
+    for part in _parts(form):
+        fem.petsc.assemble_vector(b, part)
     return b
 
 
 def create_matrix(form) -> PETSc.Mat:
     """A PETSc matrix with the sparsity of a compiled bilinear form."""
-    return fem.petsc.create_matrix(form)
+    return fem.petsc.create_matrix(_parts(form)[0])
 
 
 def assemble_matrix(A: PETSc.Mat, form) -> PETSc.Mat:
     """Assemble ``form`` into ``A`` (zeroed first)."""
     A.zeroEntries()
-    fem.petsc.assemble_matrix(A, form)
+    for part in _parts(form):
+        fem.petsc.assemble_matrix(A, part)
     A.assemble()
     return A
 
@@ -153,6 +214,8 @@ def cell_vertex_coordinates(domain, cell: int) -> np.ndarray:
     """Coordinates (first component) of the two vertices of an interval cell."""
     if LEGACY:
         gdofs = domain.geometry.dofmap.links(cell)
+    elif VERSION >= (0, 11):  # one geometry dofmap per cell type; ``dofmap`` is deprecated
+        gdofs = domain.geometry.dofmaps[0][cell]
     else:
         gdofs = domain.geometry.dofmap[cell]
     return domain.geometry.x[gdofs, 0].copy()
@@ -259,3 +322,49 @@ def geometry_arrays(domain) -> tuple[np.ndarray, np.ndarray]:
     else:
         gdm = np.asarray(g.dofmap, dtype=np.int32)
     return gdm.copy(), np.asarray(g.x, dtype=np.float64)
+
+
+def callback_exception(exc: BaseException) -> BaseException | None:
+    """The Python exception raised inside a PETSc callback that the solve's ``exc`` carries.
+
+    petsc4py 3.18 lets an exception raised in a TS/SNES callback (a guard's
+    ``NumericalFailure``, ``KeyboardInterrupt`` from SIGINT/SIGTERM) pass through
+    ``solve`` unchanged; petsc4py 3.22 raises ``PETSc.Error`` with the original as
+    ``__cause__``.  None if ``exc`` is a PETSc error of PETSc's own.
+    """
+    seen = set()
+    while isinstance(exc, PETSc.Error) and id(exc) not in seen:
+        seen.add(id(exc))
+        exc = exc.__cause__
+    return exc
+
+
+@contextlib.contextmanager
+def petsc_callbacks():
+    """Around a PETSc ``solve``: an exception raised in a callback leaves as itself."""
+    try:
+        yield
+    except PETSc.Error as exc:
+        orig = callback_exception(exc)
+        if orig is None:
+            raise
+        raise orig from None
+
+
+RENAMED_OPTIONS = {"ts_ssp_nstages": "ts_ssp_num_stages", "ts_dt": "ts_time_step"}
+"""PETSc options the project names as PETSc 3.18–3.22 do, with their newer names (PETSc
+3.25 ignores ``-ts_ssp_nstages``: SSP would run its default 9 stages instead of 4)."""
+
+
+def alias_petsc_options(opts: PETSc.Options, inserted: list) -> None:
+    """After 3.22, set each renamed option in ``opts`` under its new name as well.
+
+    The old name stays set, so a PETSc that still reads it sees the same value; each new
+    name set here is appended to ``inserted`` (deleted by the caller after set-up).
+    """
+    if PETSC_VERSION[:2] <= (3, 22):
+        return
+    for old, new in RENAMED_OPTIONS.items():
+        if opts.hasName(old) and not opts.hasName(new):
+            opts.setValue(new, opts.getString(old))
+            inserted.append(new)

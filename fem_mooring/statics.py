@@ -327,7 +327,8 @@ class StaticSolver:
         X = self.system.new_vector()
         X.getArray()[:] = x
         self.snes.setTolerances(max_it=self.max_it if max_it is None else max_it)
-        self.snes.solve(None, X)
+        with compat.petsc_callbacks():
+            self.snes.solve(None, X)
         self.iterations += self.snes.getIterationNumber()
         ok = self.snes.getConvergedReason() > 0 and np.all(np.isfinite(X.getArray()))
         if ok:

@@ -19,8 +19,8 @@ from collections.abc import Callable
 import numpy as np
 from petsc4py import PETSc
 
+from . import compat, guards, petsc_options
 from . import energy as _energy
-from . import guards, petsc_options
 from .errors import NumericalFailure, SceneError
 from .petsc_options import first_line as _first_line
 from .petsc_options import option_error, option_field
@@ -122,6 +122,7 @@ class Integrator:
         defaults.update(options or {})
         for k, v in defaults.items():
             _set_default(opts, k, v, ins)
+        compat.alias_petsc_options(opts, ins)  # names PETSc changed after 3.22
         user_dt = _has(opts, "ts_dt")  # -ts_dt or time.petsc.ts_dt fix the step
         try:
             ts = self._create_ts(system, opts, prefix, dt, user_dt, ins)
@@ -404,7 +405,8 @@ class Integrator:
         ts.setMaxTime(self._targets[-1])
         ts.setConvergedReason(PETSc.TS.ConvergedReason.ITERATING)
         try:
-            ts.solve(x)
+            with compat.petsc_callbacks():  # a guard's failure or a signal leaves as itself
+                ts.solve(x)
         except PETSc.Error as exc:
             self.petsc_error = exc
             raise NumericalFailure(
