@@ -180,3 +180,22 @@ def test_galilean_invariance_in_a_current():
 def test_unknown_inertia_form():
     with pytest.raises(ValueError, match="inertia_form must be one of"):
         RigidBody.from_cylinder(D0, "quad", inertia_form="euler")
+
+
+def test_dropped_loads_are_the_difference_of_the_forms():
+    """verification.inertia_terms measures exactly what Kirchhoff adds to Eq. 7."""
+    from verification.inertia_terms import dropped_loads
+
+    rng = np.random.default_rng(9)
+    states = np.array(
+        [make_state(rng.normal(size=3), rng.normal(size=4), rng.normal(size=3), rng.normal(size=3))
+         for _ in range(4)]
+    )  # fmt: skip
+    forms = {f: RigidBody.from_cylinder(D0, "quad", inertia_form=f) for f in ("kirchhoff", "paper")}
+    force, moment = dropped_loads(forms["kirchhoff"], states)
+    for u, f, m in zip(states, force, moment, strict=True):
+        du = {k: b.rhs(0.0, u, np.zeros((1, 3))) for k, b in forms.items()}
+        diff = forms["paper"].effective_mass @ (du["kirchhoff"][7:13] - du["paper"][7:13])
+        rt = rotation_matrix(u[3:7]).T
+        np.testing.assert_allclose(rt @ diff[:3], f, rtol=1e-10, atol=1e-9)
+        np.testing.assert_allclose(rt @ diff[3:], m, rtol=1e-10, atol=1e-9)
