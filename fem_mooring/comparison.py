@@ -56,8 +56,9 @@ def lag(x: np.ndarray, r: np.ndarray, samples_per_period: float, refine: bool = 
     """The lag tau [samples] that maximises ``sum x(t - tau) r(t)`` (module docstring).
 
     The best integer lag over ``|tau| <= T_p / 2`` is refined by Newton's method on c'(tau)
-    = 0 within one sample of it; a refined lag within 1e-9 samples of an integer is that
-    integer (``refine=False``: the integer lag, i.e. to one sample).
+    = 0 within one sample of it; a refined lag within 1e-9 samples of an integer, or one that
+    raises c by no more than 1e-12 relative, is that integer (``refine=False``: the integer
+    lag, i.e. to one sample).
     """
     x = np.asarray(x, float) - np.mean(x)
     r = np.asarray(r, float) - np.mean(r)
@@ -77,7 +78,15 @@ def lag(x: np.ndarray, r: np.ndarray, samples_per_period: float, refine: bool = 
         tau = min(max(tau + step, m0 - 1.0), m0 + 1.0)
         if abs(step) < 1e-12:
             break
-    return float(round(tau)) if abs(tau - round(tau)) < 1e-9 else float(tau)
+    if abs(tau - round(tau)) < 1e-9:
+        return float(round(tau))
+    # A refinement that raises the correlation by no more than its round-off is no lag:
+    # the autocorrelation of a slowly varying signal is flat enough near its maximum for
+    # Newton to wander off it by round-off alone.
+    c0 = c(m0)
+    if c(float(tau)) <= c0 + 1e-12 * abs(c0):
+        return m0
+    return float(tau)
 
 
 def compare_signals(x: np.ndarray, r: np.ndarray, dt: float, period: float) -> dict:
