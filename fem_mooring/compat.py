@@ -306,7 +306,8 @@ def dofmap_array(V) -> tuple[np.ndarray, int]:
     """Cell dofmap of a space as a (cells, nodes per cell) int32 array, and its block size."""
     dm = V.dofmap
     nd = dm.dof_layout.num_dofs
-    return np.asarray(dm.list.array, dtype=np.int32).reshape(-1, nd).copy(), dm.index_map_bs
+    lst = dm.list.array if LEGACY else dm.list  # an AdjacencyList on 0.5, an array after
+    return np.asarray(lst, dtype=np.int32).reshape(-1, nd).copy(), dm.index_map_bs
 
 
 def needs_dof_transformations(V) -> bool:

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import ctypes
 import math
+import re
 
 from petsc4py import PETSc
 
@@ -103,7 +104,8 @@ def option_error(exc: Exception, inserted, scene_options, values=None) -> SceneE
     database (the scene's, removed after the integrator was built).
     """
     reason = first_line(exc)
-    padded = " " + reason.replace(":", " ").replace('"', " ") + " "
+    # PETSc 3.22 ends a quoted value with a full stop ("Newly set value nan. less than ...")
+    padded = " " + re.sub(r"\.(\s|$)", r" \1", reason.replace(":", " ").replace('"', " ")) + " "
     known = {**(values or {}), **PETSc.Options().getAll()}
     words = padded.lower()
 

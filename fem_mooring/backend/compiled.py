@@ -133,8 +133,8 @@ class CompiledRHS:
         if self._source is s.explicit_forms:
             return
         self._source = s.explicit_forms
-        self.store = _Store(s)
         try:
+            self.store = _Store(s)
             self.forms = [_FormData(c, f, self.store) for c, f in s.explicit_forms]
         except NotImplementedError as exc:
             raise _refuse(f"on this DOLFINx ({exc})") from None

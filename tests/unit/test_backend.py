@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 import ufl
 
-from fem_mooring import terms
+from fem_mooring import compat, terms
 from fem_mooring.backend import make_rhs
 from fem_mooring.errors import SceneError
 from fem_mooring.laws import make_law
@@ -14,6 +14,8 @@ from fem_mooring.system import CableSystem, Environment
 from tests.helpers import POLYESTER
 
 TOL = 1e-12
+#: The compiled backend reads DOLFINx 0.5's form data; elsewhere it refuses (tested below).
+compiled_only = pytest.mark.skipif(not compat.LEGACY, reason="compiled backend: DOLFINx 0.5")
 
 
 def _line(terms_, law, elements=3, end=None):
@@ -62,6 +64,7 @@ def _rel(a, b):
     return np.max(np.abs(a - b)) / np.max(np.abs(a))
 
 
+@compiled_only
 @pytest.mark.parametrize(
     "law",
     [make_law("linear", EA=1e6), make_law("polynomial", coefficients=POLYESTER, damping=2.38e3)],
@@ -91,6 +94,7 @@ class _Throwaway(terms.Term):
         return self.k * st.t * ufl.cross(st.v, st.q)
 
 
+@compiled_only
 def test_new_term_reaches_both_paths(monkeypatch):
     monkeypatch.setitem(terms._CLASSES, "throwaway", _Throwaway)
     law = make_law("linear", EA=1e6)
@@ -105,6 +109,7 @@ def test_new_term_reaches_both_paths(monkeypatch):
     assert _rel(delta_d, delta_c) < 1e-10
 
 
+@compiled_only
 def test_compiled_end_force_is_the_flux_at_the_end():
     law = make_law("polynomial", coefficients=POLYESTER, damping=2.38e3)
     spec = _line({"gravity": {}}, law, end=EndSpec("motion", np.array([30.3, 0.0, -20.0])))
@@ -147,6 +152,7 @@ def test_compiled_backend_refuses_an_implicit_scheme():
         prepare(parse(data))
 
 
+@compiled_only
 def test_compiled_rhs_with_shock_capturing():
     """A further coefficient (the element viscosity ν, a DG0 function) is gathered too."""
     from fem_mooring.viscosity import ViscositySpec
@@ -162,7 +168,7 @@ def test_compiled_rhs_with_shock_capturing():
     assert _rel(a, b) < TOL
 
 
-@pytest.mark.parametrize("backend", ["dolfinx", "compiled"])
+@pytest.mark.parametrize("backend", ["dolfinx", pytest.param("compiled", marks=compiled_only)])
 def test_backend_follows_rebuilt_forms(backend):
     """A system whose forms are rebuilt (a term dropped) is evaluated with the new forms."""
     law = make_law("linear", EA=1e6)
@@ -177,6 +183,7 @@ def test_backend_follows_rebuilt_forms(backend):
     assert _rel(plain.rhs(0.2, x, np.zeros(s.size)), after) < TOL
 
 
+@compiled_only
 @pytest.mark.parametrize(
     "law",
     [make_law("linear", EA=1e6), make_law("polynomial", coefficients=POLYESTER, damping=2.38e3)],
@@ -195,3 +202,10 @@ def test_static_balance_in_both_paths(law):
     y = _state(s, seed=4)  # elsewhere both paths still agree
     a, b = _both(s, y)
     assert _rel(a, b) < TOL
+
+
+@pytest.mark.skipif(compat.LEGACY, reason="the refusal on a DOLFINx the backend is not written for")
+def test_compiled_backend_refuses_this_dolfinx():
+    s = CableSystem([_line({"gravity": {}}, make_law("linear", EA=1e6))], degree=2)
+    with pytest.raises(SceneError, match="time.backend.*DOLFINx.*dolfinx"):
+        make_rhs("compiled", s)
