@@ -50,10 +50,19 @@ def test_json_on_stdout_is_the_complete_summary(piped):
     assert "statics:" in p.stderr  # the log lines moved to stderr
 
 
+def _compiler_logs() -> bool:
+    """FFCx 0.5's JIT logs its C build through the root logger; FFCx 0.9 and later build
+    silently, so there are no compiler lines to route."""
+    from fem_mooring import compat
+
+    return compat.LEGACY
+
+
 def test_compiler_log_goes_to_the_log_file_not_to_stderr(piped):
     p, out = piped
     log = (out / "run.log").read_text()
-    assert "running build_ext" in log  # the cache was empty: the compiler ran
+    if _compiler_logs():
+        assert "running build_ext" in log  # the cache was empty: the compiler ran
     assert "build_ext" not in p.stderr and "INFO" not in p.stderr, p.stderr[-2000:]
 
 
@@ -88,7 +97,8 @@ def test_terminal_run_shows_progress_and_a_summary_table(tmp_path):
     code, text = _on_terminal(args, _env(tmp_path / "cache"))
     assert code == 0, text[-3000:]
     assert "ETA" in text and "steps" in text and "/ 0.2 s" in text
-    assert "running build_ext" in text  # --verbose shows the compiler's log
+    if _compiler_logs():
+        assert "running build_ext" in text  # --verbose shows the compiler's log
     table = text.split("line2_cyclic: complete", 1)[1]
     assert "[kN]" in table and "line2" in table and "summary.json" in table
     assert not table.lstrip().startswith("{")
