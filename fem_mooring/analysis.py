@@ -54,15 +54,21 @@ def pitch_angle(quaternions: np.ndarray, direction=(1.0, 0.0, 0.0)) -> np.ndarra
     return np.arctan2(k @ e, k[:, 2])
 
 
-def spectrum(t: np.ndarray, y: np.ndarray, t0: float, t1: float):
-    """One-sided amplitude spectrum of y on [t0, t1]: (periods [s], amplitudes)."""
+def _uniform(t: np.ndarray, y: np.ndarray, t0: float, t1: float):
+    """y on [t0, t1] resampled at its median step, mean removed: (times, values, step)."""
     t = np.asarray(t, float)
     sel = (t >= t0) & (t <= t1)
     ts, ys = t[sel], np.asarray(y, float)[sel]
     dt = np.median(np.diff(ts))
     tu = np.arange(ts[0], ts[-1], dt)
     yu = np.interp(tu, ts, ys)
-    yu = (yu - yu.mean()) * np.hanning(len(yu))
+    return tu, yu - yu.mean(), dt
+
+
+def spectrum(t: np.ndarray, y: np.ndarray, t0: float, t1: float):
+    """One-sided amplitude spectrum of y on [t0, t1]: (periods [s], amplitudes)."""
+    _, yu, dt = _uniform(t, y, t0, t1)
+    yu = yu * np.hanning(len(yu))
     amp = 2.0 * np.abs(np.fft.rfft(yu)) / np.sum(np.hanning(len(yu)))
     f = np.fft.rfftfreq(len(yu), dt)
     return 1.0 / f[1:], amp[1:]
@@ -156,13 +162,7 @@ def refined_peak_periods(
     Returns:
         ``[(period [s], uncertainty [s]), ...]``, longest period first.
     """
-    t = np.asarray(t, float)
-    sel = (t >= t0) & (t <= t1)
-    ts, ys = t[sel], np.asarray(y, float)[sel]
-    dt = np.median(np.diff(ts))
-    tu = np.arange(ts[0], ts[-1], dt)
-    yu = np.interp(tu, ts, ys)
-    yu = yu - yu.mean()
+    tu, yu, dt = _uniform(t, y, t0, t1)
     df = 1.0 / (len(tu) * dt)
     periods, amp = spectrum(t, y, t0, t1)
     f_dtft = [
