@@ -125,12 +125,16 @@ class Integrator:
         compat.alias_petsc_options(opts, ins)  # names PETSc changed after 3.22
         user_dt = _has(opts, "ts_dt")  # -ts_dt or time.petsc.ts_dt fix the step
         try:
+            if check_dt and user_dt:  # before PETSc parses it (3.22 refuses NaN, unclearly)
+                self._check_user_dt(opts, ins, options or {})
             ts = self._create_ts(system, opts, prefix, dt, user_dt, ins)
             # the explicit scheme's stability function is one PETSc step of it: PETSc
             # rejects some method options only there (-ts_ssp_nstages 5 with rks3)
             self.guard = guards.StepGuard(system, self.scheme, self.explicit, self.cfl, force_cfl)
         except PETSc.Error as exc:
             raise option_error(exc, ins, options or {}) from None
+        except SceneError:
+            raise
         except ValueError as exc:  # a method whose stability function is not a polynomial
             raise SceneError(self._method_field(ins, options or {}), str(exc)) from None
         finally:
@@ -425,6 +429,16 @@ class Integrator:
                 time=ts.getTime(),
             )
         return x.getArray(readonly=True).copy()
+
+    @staticmethod
+    def _check_user_dt(opts: PETSc.Options, inserted: list, scene_options: dict) -> None:
+        """Refuse a ``ts_dt`` that is a number but not a valid step (NaN, ≤ 0, infinite)."""
+        raw = PETSc.Options().getAll().get((opts.prefix or "") + "ts_dt")
+        try:
+            value = float(raw)
+        except (TypeError, ValueError):
+            return  # not a number: PETSc's own error names it
+        petsc_options.check_step(value, None, option_field("ts_dt", inserted, scene_options))
 
     def _method_field(self, ins: list[str], options: dict) -> str:
         """The field that chose the explicit method: a method option the user set."""
