@@ -484,7 +484,7 @@ def parse_motion(d: dict, path: str, base: Path | None = None) -> PrescribedMoti
     if d.get("type") == "circle" and "motion" in d:
         raise SceneError(f"{path}.motion", 'not used by type "circle"; or use type = "motion"')
     name = "circle" if d.get("type") == "circle" else d.get("motion", REQUIRED_NAME)
-    if name not in MOTIONS:
+    if not isinstance(name, str) or name not in MOTIONS:
         allowed = ", ".join(MOTIONS)
         if name is REQUIRED_NAME:
             raise SceneError(f"{path}.motion", f"missing (required); allowed: {allowed}")

@@ -210,6 +210,11 @@ TABLE = '{type="motion", motion="table", '
             "allowed: cubic, hermite",
         ),
         ([START + TABLE + 'file="no_such.csv"}'], "lines[0].start.file", "cannot read"),
+        (
+            [START + '{type="motion", motion=[], amplitude=[0.1, 0, 0], period=1.0}'],
+            "lines[0].start.motion",
+            "not allowed",
+        ),  # a motion name that is not a string (a fuzzed scene)
     ],
 )
 def test_bad_motions_name_their_field(sets, field, match):
