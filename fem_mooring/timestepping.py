@@ -125,7 +125,7 @@ class Integrator:
         compat.alias_petsc_options(opts, ins)  # names PETSc changed after 3.22
         user_dt = _has(opts, "ts_dt")  # -ts_dt or time.petsc.ts_dt fix the step
         try:
-            if check_dt and user_dt:  # before PETSc parses it (3.22 refuses NaN, unclearly)
+            if user_dt:  # before PETSc parses it (3.22 refuses NaN itself, unclearly)
                 self._check_user_dt(opts, ins, options or {})
             ts = self._create_ts(system, opts, prefix, dt, user_dt, ins)
             # the explicit scheme's stability function is one PETSc step of it: PETSc
