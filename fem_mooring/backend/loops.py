@@ -102,10 +102,6 @@ def assemble(out, fsum, addr, itype, eoff, ents, coef, consts, W, dm, gdm, gx, v
                 _geometry(xbuf, 3 * gdm.shape[1], c1, gdm, gx)
                 _call_kernel(addr[i], A, wbuf, consts, xbuf, ent, perm)
                 _scatter(out, A, 0, c0, vdm, bs)
-                if t == 1:
-                    for j in range(nd):
-                        for b in range(bs):
-                            fsum[i, b] += A[j * bs + b]
                 _scatter(out, A, nd * bs, c1, vdm, bs)
             else:
                 c0 = ents[e]
