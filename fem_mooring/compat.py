@@ -357,15 +357,40 @@ RENAMED_OPTIONS = {"ts_ssp_nstages": "ts_ssp_num_stages", "ts_dt": "ts_time_step
 3.25 ignores ``-ts_ssp_nstages``: SSP would run its default 9 stages instead of 4)."""
 
 
+def options_renamed() -> bool:
+    """Whether this PETSc reads the options of :data:`RENAMED_OPTIONS` by their new names."""
+    return PETSC_VERSION[:2] > (3, 22)
+
+
 def alias_petsc_options(opts: PETSc.Options, inserted: list) -> None:
     """After 3.22, set each renamed option in ``opts`` under its new name as well.
 
     The old name stays set, so a PETSc that still reads it sees the same value; each new
-    name set here is appended to ``inserted`` (deleted by the caller after set-up).
+    name set here is appended to ``inserted`` (deleted by the caller after set-up).  PETSc's
+    deprecation notice for the old name is silenced (a process-wide flag, set once): the
+    project's bookkeeping (:func:`user_option_name`, ``petsc_options.used``) speaks of the
+    name the user wrote, and the project's documentation uses it.
     """
-    if PETSC_VERSION[:2] <= (3, 22):
+    if not options_renamed():
         return
+    aliased = False
+    every = PETSc.Options().getAll()  # hasName and getString would mark the old name read
+    pre = opts.prefix or ""
     for old, new in RENAMED_OPTIONS.items():
-        if opts.hasName(old) and not opts.hasName(new):
-            opts.setValue(new, opts.getString(old))
+        if pre + old in every and pre + new not in every:
+            opts.setValue(new, every[pre + old])
             inserted.append(new)
+            aliased = True
+    quiet = "options_suppress_deprecated_warnings"
+    if aliased and quiet not in every:
+        PETSc.Options().setValue(quiet, "true")
+        PETSc.Options().getBool(quiet)  # read: not an unused option at PETSc's exit
+
+
+def user_option_name(key: str, inserted) -> str:
+    """The option name the user wrote for ``key``: the old name of a renamed option that
+    :func:`alias_petsc_options` set (listed in ``inserted``) under its new name."""
+    for old, new in RENAMED_OPTIONS.items():
+        if key == new and new in inserted:
+            return old
+    return key

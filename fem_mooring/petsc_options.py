@@ -15,6 +15,7 @@ import re
 
 from petsc4py import PETSc
 
+from .compat import RENAMED_OPTIONS, options_renamed, user_option_name
 from .errors import SceneError
 
 _cli_keys: list[str] = []
@@ -87,7 +88,12 @@ def _is_option(word: str) -> bool:
 
 # ------------------------------------------------------------------ option naming -----
 def option_field(key: str, inserted, scene_options) -> str:
-    """The field that set a PETSc option: the scene's, or ``-key`` from the command line."""
+    """The field that set a PETSc option: the scene's, or ``-key`` from the command line.
+
+    A renamed option set under its new name by ``compat.alias_petsc_options`` is named by
+    the old name the user wrote.
+    """
+    key = user_option_name(key, inserted)
     if key not in inserted:
         return f"-{key}"
     if key == "ts_type":
@@ -107,6 +113,9 @@ def option_error(exc: Exception, inserted, scene_options, values=None) -> SceneE
     # PETSc 3.22 ends a quoted value with a full stop ("Newly set value nan. less than ...")
     padded = " " + re.sub(r"\.(\s|$)", r" \1", reason.replace(":", " ").replace('"', " ")) + " "
     known = {**(values or {}), **PETSc.Options().getAll()}
+    for old, new in RENAMED_OPTIONS.items():  # the new name's copy is not the user's value
+        if new in inserted and old in known:
+            known.pop(new, None)
     words = padded.lower()
 
     def score(k: str, v: str) -> tuple:
@@ -157,9 +166,36 @@ _USED = _library()
 
 
 def used(key: str) -> bool | None:
-    """Whether PETSc has read option ``key`` (None: PETSc does not say, not checked)."""
+    """Whether PETSc has read option ``key`` (None: PETSc does not say, not checked).
+
+    A renamed option (``compat.RENAMED_OPTIONS``) counts as read when PETSc read either
+    name: after 3.22 PETSc reads the new name, set beside the old one.
+    """
     if _USED is None:
         return None
+    if key in _read_as_new:
+        return True
+    if options_renamed() and key in RENAMED_OPTIONS:
+        return bool(_used(key) or _used(RENAMED_OPTIONS[key]))
+    return _used(key)
+
+
+_read_as_new: set[str] = set()
+"""Old names of renamed options whose new-name copy PETSc read (the copy is deleted after
+set-up, and its read flag with it: :func:`note_renamed_reads` keeps the fact)."""
+
+
+def note_renamed_reads(inserted, prefix: str = "") -> None:
+    """Before the copies ``compat.alias_petsc_options`` set are deleted: remember which
+    were read, so :func:`used` of the user's old name stays true."""
+    for old, new in RENAMED_OPTIONS.items():
+        if new in inserted and _used(prefix + new):
+            _read_as_new.add(old)
+        elif new in inserted:
+            _read_as_new.discard(old)
+
+
+def _used(key: str) -> bool | None:
     flag = ctypes.c_int(0)
     if _USED(None, key.encode(), ctypes.byref(flag)) != 0:
         return None
@@ -170,6 +206,7 @@ def fresh(keys) -> None:
     """Mark options as not yet read (set again: PETSc keeps a read flag per entry)."""
     opts = PETSc.Options()
     for k in keys:
+        _read_as_new.discard(k)
         if opts.hasName(k):
             v = opts.getString(k)
             opts.delValue(k)

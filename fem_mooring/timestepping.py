@@ -138,6 +138,7 @@ class Integrator:
         except ValueError as exc:  # a method whose stability function is not a polynomial
             raise SceneError(self._method_field(ins, options or {}), str(exc)) from None
         finally:
+            petsc_options.note_renamed_reads(ins, prefix)
             #: Scene options PETSc read nowhere (:func:`options_check.check_options`).
             self.unused_scene_options = [
                 k for k in ins if k in (options or {}) and petsc_options.used(k) is False
