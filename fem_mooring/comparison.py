@@ -96,6 +96,8 @@ def compare_signals(x: np.ndarray, r: np.ndarray, dt: float, period: float) -> d
         ``{"epsilon": ε [-], "psi_deg": Ψ [deg], "lag_s": the lag [s]}``.
     """
     spp = period / dt
+    if np.array_equal(x, r):  # a record against itself: exactly no lag and no error
+        return {"epsilon": 0.0, "psi_deg": 0.0, "lag_s": 0.0}
     tau = lag(x, r, spp)
     mean = float(np.mean(r))
     y = shift(np.asarray(x, float) - mean, tau)
