@@ -236,8 +236,9 @@ def static_end_tension(system, k: int, which: int, x: np.ndarray) -> np.ndarray:
     return (tv * n + eta * (rb - r)) * n
 
 
-DIRECT_MAX_IT = 10
-"""Newton iterations allowed from the catenary guess before the stiffness continuation."""
+DIRECT_MAX_IT = 15
+"""Newton iterations allowed to each of stage 1's two solves (κ = 1, then κ = 0) before
+the stiffness continuation."""
 SOFT_STRAIN = 0.01
 """Largest catenary strain of a line at the start of the stiffness continuation [-]."""
 
@@ -247,8 +248,13 @@ class StaticSolver:
 
     Three stages, each tried when the one before it fails:
 
-    1. Newton from :func:`catenary_guess` (at most :data:`DIRECT_MAX_IT` iterations, or
-       from ``x0``).  A line that resolves its catenary converges here in a few iterations.
+    1. Newton from :func:`catenary_guess` (or from ``x0``) with the smooth law (κ = 1, see
+       stage 2), then with the true law (κ = 0) from that solution, each solve allowed
+       :data:`DIRECT_MAX_IT` iterations.  An equilibrium in tension is the same for both
+       laws, so the second solve is one or two iterations; the first has no zero-stiffness
+       mechanism where an iterate dips into compression (a slack grounded line near its
+       touchdown, where H is small).  A line that resolves its catenary converges here in a
+       few iterations.
     2. Stiffness continuation: every law scaled down so that the line's catenary strain is
        :data:`SOFT_STRAIN`, with the compression stiffness κ = 1 (T = C_1 ε also for ε < 0:
        a smooth law); the scale is raised tenfold per step (halving the step after a failed
@@ -260,8 +266,12 @@ class StaticSolver:
        previous iterate r_k, with the regularisation β [N/m²] lowered tenfold after every
        converged step and raised after a failed one; the last solve has β = 0.
 
-    Every stage ends with the true static residual (full stiffness, κ = 0, β = 0).  PETSc
-    options of the SNES take the prefix ``static_`` (``-static_snes_monitor``).
+    Every stage ends with the true static residual (full stiffness, κ = 0, β = 0).  The
+    line search is ``l2`` (a secant minimisation of ‖F‖² along the Newton step): on slack
+    grounded lines, whose touchdown bend radius H/w is below the element length, it needs
+    a fraction of the iterations of backtracking (``bt``), e.g. 278 against 2308 at
+    L/chord = 1.38 on 24 elements (``tests/verification/test_catenary.py``).  PETSc options
+    of the SNES take the prefix ``static_`` (``-static_snes_monitor``).
 
     Attributes:
         iterations: Newton iterations of all stages, failed solves included.
@@ -287,7 +297,7 @@ class StaticSolver:
         kmax = max(ln.spec.law.reference_stiffness for ln in system.lines)
         atol = 1e-12 * kmax * (system.degree + 1) ** 2
         defaults = {
-            "snes_linesearch_type": "bt",
+            "snes_linesearch_type": "l2",
             "snes_max_it": 40,
             "ksp_type": "preonly",
             "pc_type": "lu",
@@ -352,12 +362,30 @@ class StaticSolver:
         x = catenary_guess(s) if x0 is None else np.array(x0, dtype=float)
         x.reshape(-1, 9)[:, 3:6] = 0.0
         guess = x.copy()
-        if not self._solve(x, min(self.max_it, DIRECT_MAX_IT)):
+        if not self._direct(x):
             x = self._stiffness_continuation()
             if x is None:
                 x = self._pseudo_transient(guess, max_steps)
         x.reshape(-1, 9)[:, 3:6] = 0.0
         return x
+
+    def _direct(self, x: np.ndarray) -> bool:
+        """Stage 1 (see the class): Newton with the smooth law (κ = 1), then with the true
+        law (κ = 0) from its solution; ``x`` holds the result when both converge."""
+        trial = x.copy()
+        budget = min(self.max_it, DIRECT_MAX_IT)
+        try:
+            for line in self.system.lines:
+                line.kappa.value = 1.0
+            if not self._solve(trial, budget):
+                return False
+        finally:
+            for line in self.system.lines:
+                line.kappa.value = 0.0
+        if not self._solve(trial, budget):
+            return False
+        x[:] = trial
+        return True
 
     def _soft_scales(self) -> np.ndarray:
         """Per line, the stiffness factor that gives its catenary the strain SOFT_STRAIN

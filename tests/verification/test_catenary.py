@@ -17,17 +17,26 @@ checked first against the end conditions, the catenary ODE, the independent
 :func:`verification.analytic.elastic_catenary` and MoorPy.
 
 Measured (DOLFINx 0.5.2, PETSc 3.18), relative to the largest end tension; Newton
-iterations of all stages (stiffness continuation steps in brackets):
+iterations of all stages (stiffness and pseudo-transient continuation steps in brackets):
 
     suspended, N = 24   L/chord 1.00  1.25  1.50  1.75  2.00
-      iterations                  1     3     3     4    20 (2)
-      error                  4.4e-10 3.1e-7 8.6e-7 2.1e-6 5.4e-6
-    suspended, N = 12    iterations 1, 4, 31 (3), 45 (2), 50 (2); error ≤ 7.2e-5
+      iterations                  1     3     3     4     7
+      error                  5.6e-10 3.1e-7 8.6e-7 2.1e-6 5.3e-6
+    suspended, N = 12    iterations 1, 4, 11, 37 (2), 51 (2); error ≤ 7.2e-5
     L/chord = 1.5, N = 12/24/48: error 2.4e-5, 8.6e-7, 5.6e-8
     grounded, N = 24    L/chord 1.00  1.10  1.20  1.30
-      iterations                  1     3     6    43 (1)
+      iterations                  1     3     9    19
       error                  1.1e-10 5.1e-5 2.1e-4 1.1e-3
     L/chord = 1.1, N = 12/24/48: error 1.2e-3, 5.1e-5, 1.5e-5
+
+Slack grounded lines (H/T_max 4 % to 1 %, touchdown bend radius H/w = 3.8 to 1.0 m
+against elements of 7.5 m at N = 24):
+
+    L/chord                1.33        1.35        1.38
+      N = 12           161 (4)      50 (2)     247 (3, 7)
+      N = 24            60 (1)     119 (3)     278 (5, 7)
+      N = 48            18          127 (3)     233 (3, 7)
+      error, N = 24    2.6e-3      1.5e-3      1.2e-3
 
 The grounded error is limited by the touchdown point inside an element (a kink of the
 tangent's derivative) and, on fine meshes, by the penalty contact's transition length
@@ -55,6 +64,8 @@ DEPTH = 90.0
 MAX_ITERATIONS = 60  # Newton iterations of one static solve, all stages
 SUSPENDED = (1.0, 1.25, 1.5, 1.75, 2.0)
 GROUNDED = (1.0, 1.1, 1.2, 1.3)
+SLACK = (1.33, 1.35, 1.38)  # grounded, H/T_max 4 % to 1 %
+SLACK_MAX_ITERATIONS = 400  # ≈ 1.5 × the most measured (278); a failure ends in NumericalFailure
 
 
 def weight(m) -> float:
@@ -198,6 +209,18 @@ def test_grounded_family(ratio):
     assert solver.iterations <= MAX_ITERATIONS
     assert (placed.catenary.grounded_length > 0.0) == (ratio > 1.0)
     assert tension_error(system, x, placed) < 3e-3
+
+
+@pytest.mark.parametrize("elements", [12, 24, 48])
+@pytest.mark.parametrize("ratio", SLACK)
+def test_slack_grounded_lines_converge(ratio, elements):
+    """Touchdown bend radius H/w of 3.8 to 1.0 m, below the element length (15, 7.5 and
+    3.7 m): the statics converge (table above) with (H, V) at both ends within 2e-2
+    (N = 12) and 3e-3 (N = 24, 48)."""
+    system, solver, x, placed = static_line(ratio, elements, grounded=True)
+    assert solver.iterations <= SLACK_MAX_ITERATIONS
+    assert placed.catenary.grounded_length > 0.0
+    assert tension_error(system, x, placed) < (2e-2 if elements == 12 else 3e-3)
 
 
 @pytest.mark.parametrize(("grounded", "ratio", "factor"), [(False, 1.5, 8.0), (True, 1.1, 2.0)])
