@@ -143,8 +143,8 @@ mkdir -p "$ROOT/build"
 git clone -q --no-hardlinks "$REPO" "$ROOT/build/fem_mooring"
 git -C "$ROOT/build/fem_mooring" checkout -q "$COMMIT"
 
-run_targets() {  # run_targets LABEL LOGDIR RUNNER PREFIX: RUNNER "PREFIX make TARGET"
-  local label=$1 logdir=$2 runner=$3 prefix=$4 t rc
+run_targets() {  # run_targets LABEL LOGDIR RUNNER PREFIX SRC: RUNNER "PREFIX make TARGET" in SRC
+  local label=$1 logdir=$2 runner=$3 prefix=$4 src=$5 t rc
   for t in $TARGETS; do
     echo "== $label: make $t (log: $logdir/$t.log)"
     set +e
@@ -153,10 +153,14 @@ run_targets() {  # run_targets LABEL LOGDIR RUNNER PREFIX: RUNNER "PREFIX make T
     set -e
     echo "$rc" > "$logdir/$t.rc"
     echo "   exit $rc"
+    if [ "$t" = demo ]; then  # the demo's summary, for the side-by-side table
+      rm -f "$logdir/demo-summary.json"
+      [ -f "$src/results/demo/summary.json" ] && cp "$src/results/demo/summary.json" "$logdir/demo-summary.json"
+    fi
   done
 }
 # the chroot: apt (via scripts/setup.sh) keeps its packages in the cached chroot
-run_targets "$SUITE" "$LOGS" inchroot "cd /build/fem_mooring &&"
+run_targets "$SUITE" "$LOGS" inchroot "cd /build/fem_mooring &&" "$ROOT/build/fem_mooring"
 
 # this machine, same commit, in a clean clone (cached per commit)
 HOSTLOGS=$CACHE/host/$COMMIT
@@ -166,7 +170,7 @@ if [ "${COMPAT_HOST:-1}" != 0 ] && [ ! -f "$HOSTLOGS/done" ]; then
   git clone -q "$REPO" "$CACHE/host/src"
   git -C "$CACHE/host/src" checkout -q "$COMMIT"
   hostrun() { (cd "$CACHE/host/src" && env HOME="$HOME" bash -c "$1"); }
-  run_targets "host" "$HOSTLOGS" hostrun ""
+  run_targets "host" "$HOSTLOGS" hostrun "" "$CACHE/host/src"
   touch "$HOSTLOGS/done"
 fi
 
@@ -188,13 +192,10 @@ runs = [(args[i], Path(args[i + 1])) for i in range(0, len(args), 2)]
 def rc(d, t):
     f = d / f"{t}.rc"
     return f.read_text().strip() if f.exists() else "-"
-def demo(d):
-    f = d / "demo.log"
-    if not f.exists():
-        return {}
-    m = re.search(r"^\{$.*?^\}$", f.read_text(errors="replace"), re.S | re.M)
+def demo(d):  # results/demo/summary.json of the run, copied by run_targets
+    f = d / "demo-summary.json"
     try:
-        return json.loads(m.group(0)) if m else {}
+        return json.loads(f.read_text()) if f.exists() else {}
     except ValueError:
         return {}
 for label, d in runs:
