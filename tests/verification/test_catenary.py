@@ -51,69 +51,22 @@ import numpy as np
 import pytest
 
 from fem_mooring import catenary
-from fem_mooring.laws import make_law
-from fem_mooring.line import EndSpec, LineSpec
-from fem_mooring.statics import StaticSolver, catenary_of, static_end_tension
-from fem_mooring.system import CableSystem, Environment
 from verification.analytic import elastic_catenary
+from verification.statics_family import (
+    CHAIN,
+    DEPTH,
+    ROPE,
+    ends,
+    static_line,
+    tension_error,
+    weight,
+)
 
-ROPE = {"gamma0": 90.0, "diameter": 0.3, "ea": 3e8}
-CHAIN = {"gamma0": 126.0, "diameter": 0.144, "ea": 1e8}
-KB = 3e6  # seabed stiffness k_b [Pa/m] (the default)
-DEPTH = 90.0
 MAX_ITERATIONS = 60  # Newton iterations of one static solve, all stages
 SUSPENDED = (1.0, 1.25, 1.5, 1.75, 2.0)
 GROUNDED = (1.0, 1.1, 1.2, 1.3)
 SLACK = (1.33, 1.35, 1.38)  # grounded, H/T_max 4 % to 1 %
 SLACK_MAX_ITERATIONS = 400  # ≈ 1.5 × the most measured (278); a failure ends in NumericalFailure
-
-
-def weight(m) -> float:
-    """Submerged weight w [N/m] of a material whose volume is π d²/4 per metre."""
-    return 9.81 * (m["gamma0"] - 1025.0 * math.pi * m["diameter"] ** 2 / 4.0)
-
-
-def ends(grounded: bool):
-    """(A, B) [m] of a family."""
-    if grounded:
-        sink = weight(CHAIN) / (KB * CHAIN["diameter"])
-        return np.array([0.0, 0.0, -DEPTH - sink]), np.array([100.0, 0.0, 0.0])
-    return np.array([0.0, 0.0, -90.0]), np.array([150.0, 0.0, -20.0])
-
-
-def static_line(ratio: float, elements: int, grounded: bool, degree: int = 3):
-    """Solve the statics of one member of a family: (system, solver, state, catenary)."""
-    m = CHAIN if grounded else ROPE
-    A, B = ends(grounded)
-    terms = {"gravity": {}}
-    if grounded:
-        terms["seabed"] = {"stiffness": KB, "damping": 3e5, "friction": 0.0, "velocity_scale": 0.01}
-    d, g0 = m["diameter"], m["gamma0"]
-    spec = LineSpec(
-        "line",
-        ratio * float(np.linalg.norm(B - A)),
-        elements,
-        make_law("linear", EA=m["ea"]),
-        g0,
-        d,
-        g0 / (math.pi * d**2 / 4.0),
-        terms,
-        EndSpec("fixed", A),
-        EndSpec("fixed", B),
-    )
-    env = Environment(g=9.81, rho=1025.0, depth=DEPTH if grounded else 200.0)
-    system = CableSystem([spec], degree=degree, env=env)
-    solver = StaticSolver(system)
-    x = solver.solve()
-    return system, solver, x, catenary_of(system, system.lines[0])
-
-
-def tension_error(system, x, placed) -> float:
-    """Largest error of (H, V) at both ends over the largest end tension [-]."""
-    L = system.lines[0].spec.length
-    ref = placed.tension_vector(np.array([0.0, L]))
-    err = [np.abs(static_end_tension(system, 0, w, x) - ref[w])[[0, 2]].max() for w in (0, 1)]
-    return max(err) / float(np.linalg.norm(ref, axis=1).max())
 
 
 # ------------------------------------------------------------------ closed forms -------
