@@ -16,6 +16,11 @@ velocity-dependent inertial terms of the chosen form (:mod:`buoy.inertia`): Kirc
 equations by default (added mass included, Munk moment), or the paper's Eq. 7 as printed
 (``inertia_form="paper"``: rigid-body gyroscopic terms only, frame-inconsistent when
 M_a != 0), or MoorDyn v2's form (``"moordyn"``).
+
+The per-call physics is :mod:`buoy.kernels`, written once: this class validates, evaluates
+the fluid and passes its constants to :func:`buoy.kernels.body_rhs` and
+:func:`buoy.kernels.attachment_kinematics`, run as plain Python by default or, with
+``compiled=True``, as the same functions compiled by numba (:mod:`buoy.compiled`).
 """
 
 from __future__ import annotations
@@ -25,16 +30,18 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from . import kernels
 from .errors import require_finite, require_points, require_positive, require_vector
-from .fluid import Fluid, StillWater
+from .fluid import Fluid, StillWater, UniformCurrent
 from .geometry import Cylinder
 from .hydro import NoHydro, make_hydro_model
 from .inertia import make_inertia
 from .mass import added_mass_matrix, effective_mass_inverse, inertia_matrix
-from .quaternion import rotation_matrix
+from .quaternion import validate_quaternion
 
 _INF = math.inf
-_IDENTITY = (1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0)
+#: Fluids whose kinematics the compiled right-hand side evaluates (steady and uniform).
+COMPILED_FLUIDS = (StillWater, UniformCurrent)
 
 
 class RigidBody:
@@ -58,6 +65,12 @@ class RigidBody:
         quaternion_gain: Gain of the norm-restoring term in the quaternion rate [1/s].
         inertia_form: Velocity-dependent inertial terms: ``"kirchhoff"`` (default),
             ``"paper"`` (Eq. 7 as printed) or ``"moordyn"`` (:mod:`buoy.inertia`).
+        compiled: Evaluate :meth:`rhs` and :meth:`attachment_state` with the numba-compiled
+            kernels (:mod:`buoy.compiled`; the first call in a fresh cache compiles them).
+            Still water and a uniform current only.
+
+    Raises:
+        ValueError: For invalid parameters, or ``compiled=True`` with another fluid.
     """
 
     def __init__(
@@ -76,6 +89,7 @@ class RigidBody:
         mass_inverse: np.ndarray | None = None,
         quaternion_gain: float = 1.0,
         inertia_form: str = "kirchhoff",
+        compiled: bool = False,
     ) -> None:
         self.mass = require_positive("mass", mass, "[kg]")
         self.volume = require_positive("volume", volume, "[m^3]")
@@ -108,19 +122,67 @@ class RigidBody:
         self.inertia_form = inertia_form
         self._inertial_terms = make_inertia(inertia_form, self.mass, self.inertia, ma)
         self._setup_fast_path()
+        self.compiled = bool(compiled)
+        self._kernels = kernels
+        if self.compiled:
+            self._setup_compiled()
 
     def _setup_fast_path(self) -> None:
+        """The constants of :func:`buoy.kernels.body_rhs`, as Python sequences."""
         g, rv = self.gravity, self.rho * self.volume
-        self._net_buoyancy = (rv - self.mass) * g  # [N], along +z inertial
-        self._buoyancy = rv * g  # [N]
-        self._ob = tuple(self.centre_of_buoyancy.tolist())
-        self._om = [tuple(p) for p in self.attachment_points.tolist()]
-        self._still = bool(getattr(self.fluid, "still", False))
-        self._steady = bool(getattr(self.fluid, "steady", False))
+        p = [0.0] * kernels.N_BODY
+        p[kernels.P_NET_BUOYANCY] = (rv - self.mass) * g  # [N], along +z inertial
+        p[kernels.P_BUOYANCY] = rv * g  # [N]
+        p[kernels.P_GAIN] = self.quaternion_gain
+        p[kernels.P_MASS] = self.mass
+        p[kernels.P_OB : kernels.P_OB + 3] = self.centre_of_buoyancy.tolist()
+        self._om = self.attachment_points.tolist()
+        if getattr(self.fluid, "still", False):
+            self._fluid_kind = kernels.STILL
+        elif getattr(self.fluid, "steady", False):
+            self._fluid_kind = kernels.STEADY
+        else:
+            self._fluid_kind = kernels.UNSTEADY
         # Fluid-acceleration load per unit a_f (body frame): Froude-Krylov + added mass.
         ob = self.centre_of_buoyancy
         skew = np.array([[0.0, -ob[2], ob[1]], [ob[2], 0.0, -ob[0]], [-ob[1], ob[0], 0.0]])
         self._fluid_inertia = self.added_mass[:, :3] + np.vstack((rv * np.eye(3), rv * skew))
+        h, inert = self.hydro, self._inertial_terms
+        self._ids = (h.kernel_id, inert.kernel_id, self._fluid_kind)
+        #: p, hp, quad, om, M_e^-1, M_e[:3, :3]^-1, I, M_a, fluid inertia (body_rhs order).
+        self._constants = (
+            p,
+            list(h._hp),
+            [list(row) for row in h._quad],
+            self._om,
+            self.mass_inverse.tolist(),
+            self._minv3.tolist(),
+            self.inertia.tolist(),
+            self.added_mass.tolist(),
+            self._fluid_inertia.tolist(),
+        )
+
+    def _setup_compiled(self) -> None:
+        """Switch to :mod:`buoy.compiled`: the constants as float64 arrays."""
+        if type(self.fluid) not in COMPILED_FLUIDS:
+            names = " and ".join(c.__name__ for c in COMPILED_FLUIDS)
+            raise ValueError(
+                f"compiled=True supports the fluids {names} only; fluid "
+                f"{type(self.fluid).__name__} has no compiled form (use compiled=False)"
+            )
+        from . import compiled
+
+        self._kernels = compiled
+        flow = np.zeros(6)
+        if self._fluid_kind != kernels.STILL:
+            flow[:3] = self.fluid.velocity((0.0, 0.0, 0.0), 0.0)
+        self._flow = flow
+        p, hp, quad, om, *mats = self._constants
+        arrays = [np.array(p), np.array(hp), np.array(quad, dtype=float).reshape(3, -1)]
+        arrays.append(np.ascontiguousarray(self.attachment_points, dtype=float))
+        arrays += [np.ascontiguousarray(m, dtype=float) for m in mats]
+        self._constants = tuple(arrays)
+        self._no_forces = np.zeros((0, 3))
 
     @classmethod
     def from_cylinder(
@@ -184,20 +246,20 @@ class RigidBody:
             ``(positions [m], velocities [m/s])``, each of shape (n_att, 3).
         """
         u = np.asarray(state, dtype=float)
-        om = self.attachment_points
-        v, w = u[7:10], u[10:13]
-        if self.translation_only:
-            return u[0:3] + om, np.broadcast_to(v, om.shape).copy()
-        rot = rotation_matrix(u[3:7])  # rows of (om @ rot) are R^T OM_i
-        if not len(om):
-            return om.copy(), om.copy()
-        wx, wy, wz = w
-        ox, oy, oz = om[:, 0], om[:, 1], om[:, 2]
-        vel_body = np.empty_like(om)  # v + w x OM, written out (np.cross is slow on (n, 3))
-        vel_body[:, 0] = v[0] + wy * oz - wz * oy
-        vel_body[:, 1] = v[1] + wz * ox - wx * oz
-        vel_body[:, 2] = v[2] + wx * oy - wy * ox
-        return u[0:3] + om @ rot, vel_body @ rot
+        if u.shape != (13,):
+            raise ValueError(f"state must have shape (13,), got {u.shape}")
+        n = len(self._om)
+        pos, vel = np.empty((n, 3)), np.empty((n, 3))
+        if self.compiled:
+            om = self._constants[3]
+            n2 = self._kernels.attachment_kinematics(pos, vel, u, om, self.translation_only)
+        else:
+            n2 = kernels.attachment_kinematics(
+                pos, vel, u.tolist(), self._om, self.translation_only
+            )
+        if not 0.0 < n2 < _INF:
+            validate_quaternion(u[3:7])  # raises, naming the quaternion
+        return pos, vel
 
     def rhs(
         self, t: float, state: np.ndarray, attachment_forces: np.ndarray | None = None
@@ -213,105 +275,53 @@ class RigidBody:
         Returns:
             dU/dt, shape (13,).
         """
-        x, y, z, b0, b1, b2, b3, vx, vy, vz, wx, wy, wz = state.tolist()
-        n2 = b0 * b0 + b1 * b1 + b2 * b2 + b3 * b3
-        if not 0.0 < n2 < _INF:
-            raise ValueError(f"quaternion in the state must be finite and non-zero, got {n2=}")
+        if self.compiled:
+            return self._rhs_compiled(state, attachment_forces)
+        u = state.tolist()
+        if len(u) != 13:
+            raise ValueError(f"state must have 13 components, got {len(u)}")
         forces = () if attachment_forces is None else attachment_forces.tolist()
-        if len(forces) != len(self._om):
+        if len(forces) != len(self._om) or (forces and len(forces[0]) != 3):
+            self._check_quaternion(u[3:7])
             raise ValueError(
                 f"attachment_forces must have shape ({len(self._om)}, 3), got {len(forces)} rows"
             )
-        if self.translation_only:
-            return self._rhs_translation(t, x, y, z, vx, vy, vz, forces)
-        s = 1.0 / n2
-        r00 = (b0 * b0 + b1 * b1 - b2 * b2 - b3 * b3) * s
-        r11 = (b0 * b0 - b1 * b1 + b2 * b2 - b3 * b3) * s
-        r22 = (b0 * b0 - b1 * b1 - b2 * b2 + b3 * b3) * s
-        s2 = 2.0 * s
-        r01, r10 = (b1 * b2 + b0 * b3) * s2, (b1 * b2 - b0 * b3) * s2
-        r02, r20 = (b1 * b3 - b0 * b2) * s2, (b1 * b3 + b0 * b2) * s2
-        r12, r21 = (b2 * b3 + b0 * b1) * s2, (b2 * b3 - b0 * b1) * s2
+        if self._fluid_kind == kernels.STILL:
+            flow = ()
+        else:
+            pos = (u[0], u[1], u[2])
+            fv = tuple(float(c) for c in self.fluid.velocity(pos, t))
+            fa = (0.0, 0.0, 0.0)
+            if self._fluid_kind == kernels.UNSTEADY:
+                fa = tuple(float(c) for c in self.fluid.acceleration(pos, t))
+            flow = fv + fa
+        out = [0.0] * 13
+        n2 = kernels.body_rhs(out, u, forces, flow, *self._ids, *self._constants)
+        self._check_quaternion(u[3:7], n2)
+        return np.array(out)
 
-        # Net buoyancy (Eq. 8): force along the inertial z axis, body components R z.
-        nb = self._net_buoyancy
-        fx, fy, fz = nb * r02, nb * r12, nb * r22
-        bb = self._buoyancy
-        ex, ey, ez = bb * r02, bb * r12, bb * r22
-        ox, oy, oz = self._ob
-        mx, my, mz = oy * ez - oz * ey, oz * ex - ox * ez, ox * ey - oy * ex
+    def _rhs_compiled(self, state: np.ndarray, attachment_forces: np.ndarray | None) -> np.ndarray:
+        """:meth:`rhs` through :mod:`buoy.compiled` (steady, uniform fluid: no time needed)."""
+        u = np.ascontiguousarray(state, dtype=float)
+        if u.shape != (13,):
+            raise ValueError(f"state must have shape (13,), got {u.shape}")
+        n = len(self._om)
+        if attachment_forces is None or (n == 0 and not np.size(attachment_forces)):
+            forces = self._no_forces
+        else:
+            forces = np.ascontiguousarray(attachment_forces, dtype=float)
+        if forces.shape != (n, 3):
+            self._check_quaternion(u[3:7].tolist())
+            raise ValueError(f"attachment_forces must have shape ({n}, 3), got {forces.shape}")
+        out = np.empty(13)
+        n2 = self._kernels.body_rhs(out, u, forces, self._flow, *self._ids, *self._constants)
+        self._check_quaternion((), n2)
+        return out
 
-        # Mooring loads (Eq. 9).
-        for (px, py, pz), (tx, ty, tz) in zip(self._om, forces):
-            ax = r00 * tx + r01 * ty + r02 * tz
-            ay = r10 * tx + r11 * ty + r12 * tz
-            az = r20 * tx + r21 * ty + r22 * tz
-            fx, fy, fz = fx + ax, fy + ay, fz + az
-            mx, my, mz = mx + py * az - pz * ay, my + pz * ax - px * az, mz + px * ay - py * ax
-
-        # Relative fluid velocity at the origin and fluid-acceleration loads (Eq. 10).
-        ux, uy, uz = -vx, -vy, -vz
-        if not self._still:
-            rot = (r00, r01, r02, r10, r11, r12, r20, r21, r22)
-            ux, uy, uz, extra = self._fluid_terms(t, (x, y, z), ux, uy, uz, rot)
-            fx, fy, fz, mx, my, mz = (a + b for a, b in zip((fx, fy, fz, mx, my, mz), extra))
-
-        # Drag (Eqs. 11-13 or 19-20).
-        d = self.hydro._loads(ux, uy, uz, wx, wy, wz)
-
-        # Velocity-dependent inertial terms (Kirchhoff, Eq. 7 as printed, or MoorDyn's).
-        g = self._inertial_terms.terms((vx, vy, vz), (wx, wy, wz), (-ux, -uy, -uz))
-        rhs6 = (
-            fx + d[0] - g[0],
-            fy + d[1] - g[1],
-            fz + d[2] - g[2],
-            mx + d[3] - g[3],
-            my + d[4] - g[4],
-            mz + d[5] - g[5],
-        )
-        acc = (self.mass_inverse @ rhs6).tolist()
-
-        # Kinematics (Eqs. 5-6) with the norm-restoring term.
-        c = self.quaternion_gain * (1.0 - n2)
-        return np.array(
-            [
-                r00 * vx + r10 * vy + r20 * vz,
-                r01 * vx + r11 * vy + r21 * vz,
-                r02 * vx + r12 * vy + r22 * vz,
-                0.5 * (-b1 * wx - b2 * wy - b3 * wz) + c * b0,
-                0.5 * (b0 * wx - b3 * wy + b2 * wz) + c * b1,
-                0.5 * (b3 * wx + b0 * wy - b1 * wz) + c * b2,
-                0.5 * (-b2 * wx + b1 * wy + b0 * wz) + c * b3,
-                *acc,
-            ]
-        )
-
-    def _fluid_terms(
-        self, t: float, pos: tuple, ux: float, uy: float, uz: float, r: tuple
-    ) -> tuple[float, float, float, Sequence[float]]:
-        """Add the fluid velocity to (ux, uy, uz); loads of the fluid acceleration."""
-        r00, r01, r02, r10, r11, r12, r20, r21, r22 = r
-        fx, fy, fz = self.fluid.velocity(pos, t)
-        ux += r00 * fx + r01 * fy + r02 * fz
-        uy += r10 * fx + r11 * fy + r12 * fz
-        uz += r20 * fx + r21 * fy + r22 * fz
-        if self._steady:
-            return ux, uy, uz, (0.0,) * 6
-        rot = np.array(r).reshape(3, 3)
-        a_body = rot @ np.asarray(self.fluid.acceleration(pos, t), dtype=float)
-        return ux, uy, uz, (self._fluid_inertia @ a_body).tolist()
-
-    def _rhs_translation(
-        self, t: float, x: float, y: float, z: float, vx: float, vy: float, vz: float, forces: list
-    ) -> np.ndarray:
-        """Translation-only dynamics (Eqs. 21-22): R = I, omega = 0, b and omega frozen."""
-        fx, fy, fz = 0.0, 0.0, self._net_buoyancy
-        for tx, ty, tz in forces:
-            fx, fy, fz = fx + tx, fy + ty, fz + tz
-        ux, uy, uz = -vx, -vy, -vz
-        if not self._still:
-            ux, uy, uz, extra = self._fluid_terms(t, (x, y, z), ux, uy, uz, _IDENTITY)
-            fx, fy, fz = fx + extra[0], fy + extra[1], fz + extra[2]
-        d = self.hydro._loads(ux, uy, uz, 0.0, 0.0, 0.0)
-        acc = (self._minv3 @ (fx + d[0], fy + d[1], fz + d[2])).tolist()
-        return np.array([vx, vy, vz, 0.0, 0.0, 0.0, 0.0, *acc, 0.0, 0.0, 0.0])
+    @staticmethod
+    def _check_quaternion(b: Sequence[float], n2: float | None = None) -> None:
+        """Raise ValueError unless |b|^2 (``n2``, or computed from ``b``) is finite and > 0."""
+        if n2 is None:
+            n2 = sum(c * c for c in b)
+        if not 0.0 < n2 < _INF:
+            raise ValueError(f"quaternion in the state must be finite and non-zero, got {n2=}")

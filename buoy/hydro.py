@@ -20,6 +20,7 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.polynomial import legendre
 
+from . import kernels
 from .errors import require_choice, require_finite, require_int, require_positive
 from .geometry import Cylinder
 
@@ -47,11 +48,17 @@ class NoHydro:
     name = "none"
     translation_only = False
     added_mass = False
+    #: Model id of :mod:`buoy.kernels`.
+    kernel_id = kernels.NONE
+    #: Constants of :func:`buoy.kernels.hydro_loads`: ``hp`` (``H_*`` slots) and the rows of
+    #: the quadrature (heights [m], weights, weights x heights), empty unless ``"quad"``.
+    _hp: tuple | list = (0.0,) * kernels.N_HYDRO
+    _quad: tuple | list = ((), (), ())
 
     def _loads(
         self, ux: float, uy: float, uz: float, wx: float, wy: float, wz: float
     ) -> tuple[float, float, float, float, float, float]:
-        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+        return kernels.hydro_loads(self.kernel_id, ux, uy, uz, wx, wy, wz, self._hp, self._quad)
 
     def loads(
         self, v_rel: Sequence[float], omega: Sequence[float]
@@ -99,6 +106,13 @@ class _CylinderDrag(NoHydro):
         self._k_axial = half_rho_d * (self.c_d2 * math.pi * d / 4.0 + self.c_d3 * h)
         #: 1/2 rho D C_D3 h D^3 / 8, yaw drag per |w_k| w_k [kg m^2] (Eq. 11).
         self._k_yaw = half_rho_d * self.c_d3 * h * d**3 / 8.0
+        hp = [0.0] * kernels.N_HYDRO
+        hp[kernels.H_TRANSVERSE] = self._k1 * h  # "ind", "xyz": h |u_perp| u_perp (Eq. 19)
+        hp[kernels.H_ROLL] = -self._k1 * h**4 / 32.0  # "ind": -h^4/32 |w_perp| w_perp (Eq. 20)
+        hp[kernels.H_AXIAL] = self._k_axial
+        hp[kernels.H_YAW] = self._k_yaw
+        hp[kernels.H_OFFSET] = self.offset
+        self._hp = hp
 
     @classmethod
     def from_cylinder(cls, cylinder: Cylinder, **kw: float) -> _CylinderDrag:
@@ -136,6 +150,7 @@ class QuadDrag(_CylinderDrag):
     """
 
     name = "quad"
+    kernel_id = kernels.QUAD
 
     def __init__(self, *args: float, n_points: int = 7, **kw: float) -> None:
         super().__init__(*args, **kw)
@@ -146,26 +161,7 @@ class QuadDrag(_CylinderDrag):
         w = half * w * self._k1
         self._w = w
         self._wz = w * self._z
-
-    def _loads(
-        self, ux: float, uy: float, uz: float, wx: float, wy: float, wz: float
-    ) -> tuple[float, float, float, float, float, float]:
-        z = self._z
-        vx = ux - wy * z
-        vy = uy + wx * z
-        sp = np.hypot(vx, vy)
-        fx = vx * sp
-        fy = vy * sp
-        w = self._w
-        wz_ = self._wz
-        return (
-            float(w @ fx),
-            float(w @ fy),
-            self._k_axial * abs(uz) * uz,
-            -float(wz_ @ fy),
-            float(wz_ @ fx),
-            -self._k_yaw * abs(wz) * wz,
-        )
+        self._quad = [self._z.tolist(), w.tolist(), self._wz.tolist()]
 
 
 class IndependentDrag(_CylinderDrag):
@@ -177,25 +173,7 @@ class IndependentDrag(_CylinderDrag):
     """
 
     name = "ind"
-
-    def _loads(
-        self, ux: float, uy: float, uz: float, wx: float, wy: float, wz: float
-    ) -> tuple[float, float, float, float, float, float]:
-        d = self.offset
-        cx = ux - wy * d
-        cy = uy + wx * d
-        k = self._k1 * self.height * math.sqrt(cx * cx + cy * cy)
-        fx = k * cx
-        fy = k * cy
-        km = -self._k1 * self.height**4 / 32.0 * math.sqrt(wx * wx + wy * wy)
-        return (
-            fx,
-            fy,
-            self._k_axial * abs(uz) * uz,
-            km * wx - d * fy,
-            km * wy + d * fx,
-            -self._k_yaw * abs(wz) * wz,
-        )
+    kernel_id = kernels.IND
 
 
 class TranslationDrag(_CylinderDrag):
@@ -208,12 +186,7 @@ class TranslationDrag(_CylinderDrag):
 
     name = "xyz"
     translation_only = True
-
-    def _loads(
-        self, ux: float, uy: float, uz: float, wx: float, wy: float, wz: float
-    ) -> tuple[float, float, float, float, float, float]:
-        k = self._k1 * self.height * math.sqrt(ux * ux + uy * uy)
-        return k * ux, k * uy, self._k_axial * abs(uz) * uz, 0.0, 0.0, 0.0
+    kernel_id = kernels.XYZ
 
 
 HYDRO_MODELS: dict[str, type] = {

@@ -37,35 +37,33 @@ from __future__ import annotations
 
 import numpy as np
 
+from . import kernels
+
 INERTIA_FORMS = ("kirchhoff", "paper", "moordyn")
 
 
-def _cross(a: tuple, b: tuple) -> tuple[float, float, float]:
-    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
-
-
 class _Inertia:
-    """Shared data: rigid-body mass m [kg], inertia I [kg m^2] and added mass M_a (6, 6)."""
+    """Shared data: rigid-body mass m [kg], inertia I [kg m^2] and added mass M_a (6, 6).
+
+    The terms are :func:`buoy.kernels.inertia_terms` of :attr:`kernel_id`, the form's id, or
+    the rigid-body terms alone when M_a = 0 (all forms coincide then).
+    """
 
     name = ""
+    _form_id = kernels.RIGID
 
     def __init__(self, mass: float, inertia: np.ndarray, added_mass: np.ndarray) -> None:
         self.mass = float(mass)
         self._inertia = tuple(tuple(r) for r in np.asarray(inertia, float).tolist())
         self._ma = np.asarray(added_mass, dtype=float)
         self._has_ma = bool(np.any(self._ma != 0.0))
+        self._ma_rows = self._ma.tolist()
+        #: Form id of :mod:`buoy.kernels` used for this body.
+        self.kernel_id = self._form_id if self._has_ma else kernels.RIGID
 
     def _rigid(self, v: tuple, w: tuple) -> list[float]:
         """``[w x m v; w x I w]``."""
-        (i00, i01, i02), (i10, i11, i12), (i20, i21, i22) = self._inertia
-        hw = (
-            i00 * w[0] + i01 * w[1] + i02 * w[2],
-            i10 * w[0] + i11 * w[1] + i12 * w[2],
-            i20 * w[0] + i21 * w[1] + i22 * w[2],
-        )
-        m = self.mass
-        a, b = _cross(w, v), _cross(w, hw)
-        return [m * a[0], m * a[1], m * a[2], b[0], b[1], b[2]]
+        return list(kernels.rigid_terms(*v, *w, self.mass, self._inertia))
 
     def terms(self, v: tuple, w: tuple, v_r: tuple) -> list[float]:
         """Velocity-dependent inertial terms G, body frame [N, N m].
@@ -78,49 +76,29 @@ class _Inertia:
         Returns:
             G (6 values) such that ``M_e d/dt [v; w] = F - G``.
         """
-        raise NotImplementedError
+        args = (*v, *w, *v_r, self.mass, self._inertia, self._ma_rows)
+        return list(kernels.inertia_terms(self.kernel_id, *args))
 
 
 class PaperInertia(_Inertia):
     """Eq. 7 as printed: rigid-body gyroscopic terms only."""
 
     name = "paper"
-
-    def terms(self, v: tuple, w: tuple, v_r: tuple) -> list[float]:
-        return self._rigid(v, w)
+    _form_id = kernels.PAPER
 
 
 class KirchhoffInertia(_Inertia):
     """Kirchhoff's equations with a body-fixed added-mass matrix (module docstring)."""
 
     name = "kirchhoff"
-
-    def terms(self, v: tuple, w: tuple, v_r: tuple) -> list[float]:
-        g = self._rigid(v, w)
-        if not self._has_ma:
-            return g
-        pa = (self._ma @ (*v_r, *w)).tolist()
-        p, h = (pa[0], pa[1], pa[2]), (pa[3], pa[4], pa[5])
-        a, b, c = _cross(w, p), _cross(w, h), _cross(v_r, p)
-        out = [g[0] + a[0], g[1] + a[1], g[2] + a[2]]
-        out += [g[3] + b[0] + c[0], g[4] + b[1] + c[1], g[5] + b[2] + c[2]]
-        uf = (v[0] - v_r[0], v[1] - v_r[1], v[2] - v_r[2])
-        if uf != (0.0, 0.0, 0.0):  # rotation of the fluid velocity seen from the body
-            out = (np.asarray(out) + self._ma[:, :3] @ _cross(w, uf)).tolist()
-        return out
+    _form_id = kernels.KIRCHHOFF
 
 
 class MoorDynInertia(_Inertia):
     """MoorDyn v2's form: added mass rotated to the inertial frame (module docstring)."""
 
     name = "moordyn"
-
-    def terms(self, v: tuple, w: tuple, v_r: tuple) -> list[float]:
-        g = self._rigid(v, w)
-        if not self._has_ma:
-            return g
-        wv = _cross(w, v)
-        return (np.asarray(g) + self._ma[:, :3] @ wv).tolist()
+    _form_id = kernels.MOORDYN
 
 
 _FORMS = {cls.name: cls for cls in (KirchhoffInertia, PaperInertia, MoorDynInertia)}

@@ -270,20 +270,22 @@ def attachment_kinematics(
     """Attachment positions [m] and velocities [m/s], inertial, into ``pos``, ``vel`` (n, 3).
 
     ``M_i = O_X + R^T OM_i``, ``dM_i/dt = R^T (v + w x OM_i)`` (Eqs. 16-17); R = I and w = 0
-    when ``translation_only``. Returns |b|^2 and writes nothing unless it is finite and > 0.
+    when ``translation_only``. Returns |b|^2 (1.0 when ``translation_only``: b is unused);
+    writes nothing unless it is finite and > 0.
     """
-    b0, b1, b2, b3 = u[3], u[4], u[5], u[6]
+    x, y, z, vx, vy, vz = u[0], u[1], u[2], u[7], u[8], u[9]
+    if translation_only:
+        for i in range(len(om)):
+            pos[i, 0], pos[i, 1], pos[i, 2] = x + om[i][0], y + om[i][1], z + om[i][2]
+            vel[i, 0], vel[i, 1], vel[i, 2] = vx, vy, vz
+        return 1.0
+    b0, b1, b2, b3, wx, wy, wz = u[3], u[4], u[5], u[6], u[10], u[11], u[12]
     n2 = b0 * b0 + b1 * b1 + b2 * b2 + b3 * b3
     if not 0.0 < n2 < math.inf:
         return n2
-    x, y, z, vx, vy, vz, wx, wy, wz = u[0], u[1], u[2], u[7], u[8], u[9], u[10], u[11], u[12]
     r00, r01, r02, r10, r11, r12, r20, r21, r22 = rotation(b0, b1, b2, b3, n2)
     for i in range(len(om)):
         px, py, pz = om[i][0], om[i][1], om[i][2]
-        if translation_only:
-            pos[i, 0], pos[i, 1], pos[i, 2] = x + px, y + py, z + pz
-            vel[i, 0], vel[i, 1], vel[i, 2] = vx, vy, vz
-            continue
         qx, qy, qz = vx + wy * pz - wz * py, vy + wz * px - wx * pz, vz + wx * py - wy * px
         pos[i, 0] = x + (px * r00 + py * r10 + pz * r20)
         pos[i, 1] = y + (px * r01 + py * r11 + pz * r21)

@@ -16,6 +16,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from . import kernels
+
 
 def _components(b: Sequence[float]) -> tuple[float, float, float, float, float]:
     b0, b1, b2, b3 = (float(c) for c in b)
@@ -60,15 +62,7 @@ def rotation_matrix(b: Sequence[float]) -> np.ndarray:
         R, shape (3, 3): ``v_body = R @ v_inertial``.
     """
     b0, b1, b2, b3, n2 = _components(b)
-    s = 1.0 / n2
-    sig = b0 * b0 - b1 * b1 - b2 * b2 - b3 * b3
-    return s * np.array(
-        [
-            [sig + 2 * b1 * b1, 2 * (b1 * b2 + b0 * b3), 2 * (b1 * b3 - b0 * b2)],
-            [2 * (b2 * b1 - b0 * b3), sig + 2 * b2 * b2, 2 * (b2 * b3 + b0 * b1)],
-            [2 * (b3 * b1 + b0 * b2), 2 * (b3 * b2 - b0 * b1), sig + 2 * b3 * b3],
-        ]
-    )
+    return np.array(kernels.rotation(b0, b1, b2, b3, n2)).reshape(3, 3)
 
 
 def quaternion_rate(b: Sequence[float], omega: Sequence[float], gain: float = 0.0) -> np.ndarray:
@@ -87,15 +81,7 @@ def quaternion_rate(b: Sequence[float], omega: Sequence[float], gain: float = 0.
     """
     b0, b1, b2, b3, n2 = _components(b)
     wx, wy, wz = (float(w) for w in omega)
-    c = gain * (1.0 - n2)
-    return np.array(
-        [
-            0.5 * (-b1 * wx - b2 * wy - b3 * wz) + c * b0,
-            0.5 * (b0 * wx - b3 * wy + b2 * wz) + c * b1,
-            0.5 * (b3 * wx + b0 * wy - b1 * wz) + c * b2,
-            0.5 * (-b2 * wx + b1 * wy + b0 * wz) + c * b3,
-        ]
-    )
+    return np.array(kernels.quat_rate(b0, b1, b2, b3, wx, wy, wz, gain * (1.0 - n2)))
 
 
 def from_axis_angle(axis: Sequence[float], angle: float) -> np.ndarray:
