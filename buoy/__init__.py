@@ -1,8 +1,9 @@
 """Rigid-body submerged-buoy library (Palm & Eskilsson 2020, §2.2-§3.4, App. A).
 
-Plain NumPy, independent of FEniCSx. A buoy is a :class:`RigidBody` with the 13-component
-state ``U = [O_X, b, v^b, omega^b]`` (Eq. 14); a coupled solver calls
-:meth:`RigidBody.attachment_state` (positions and velocities out) and
+Plain NumPy (optionally compiled by numba, :mod:`buoy.compiled`), independent of FEniCSx.
+A buoy is a :class:`RigidBody` with the 13-component state ``U = [O_X, b, v^b, omega^b]``
+(Eq. 14); a coupled solver calls :meth:`RigidBody.attachment_state`
+(positions and velocities out) and
 :meth:`RigidBody.rhs` (attachment forces in). See ``docs/buoy.md``.
 """
 
