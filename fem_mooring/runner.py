@@ -76,9 +76,11 @@ def static_components(vectors, names=("start", "end")) -> dict:
 
 
 def build_bodies(scene: Scene):
-    """RigidBody objects of the scene's bodies (``buoy`` library)."""
+    """RigidBody objects of the scene's bodies (``buoy`` library); on the ``compiled``
+    backend their right-hand sides are the numba-compiled ``buoy.kernels``."""
     import buoy
 
+    compiled = backend.resolve(scene.time.backend) == "compiled"
     out = []
     for i, b in enumerate(scene.bodies):
         try:
@@ -90,6 +92,7 @@ def build_bodies(scene: Scene):
                 rho=scene.environment.rho,
                 gravity=scene.environment.g,
                 inertia_form=b.inertia_form,
+                compiled=compiled,
             )
         except ValueError as exc:  # the buoy library names its own parameter
             raise SceneError(f"bodies[{i}]", str(exc)) from None

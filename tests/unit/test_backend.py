@@ -11,7 +11,7 @@ from fem_mooring.errors import SceneError
 from fem_mooring.laws import make_law
 from fem_mooring.line import EndSpec, LineSpec
 from fem_mooring.system import CableSystem, Environment
-from tests.helpers import POLYESTER
+from tests.helpers import CASES, POLYESTER
 
 TOL = 1e-12
 #: The compiled backend reads DOLFINx 0.5's form data; elsewhere it refuses (tested below).
@@ -209,3 +209,24 @@ def test_compiled_backend_refuses_this_dolfinx():
     s = CableSystem([_line({"gravity": {}}, make_law("linear", EA=1e6))], degree=2)
     with pytest.raises(SceneError, match="time.backend.*DOLFINx.*dolfinx"):
         make_rhs("compiled", s)
+
+
+@compiled_only
+def test_coupled_leg_rhs_in_both_paths():
+    """The seed leg (two lines, one buoy) at its static state: the coupled right-hand side
+    on the compiled backend (cable kernels and the compiled body) equals DOLFINx's with the
+    plain body to 1e-12; the compiled backend's bodies are compiled."""
+    from fem_mooring.runner import initial_state, prepare
+    from fem_mooring.scene import load
+
+    out = {}
+    for name in ("dolfinx", "compiled"):
+        prep = prepare(load(CASES / "leg_D0_cyclic.toml", [f'time.backend="{name}"']))
+        assert [b.compiled for b in prep.dynamic.bodies] == [name == "compiled"]
+        x = initial_state(prep, log=lambda m: None)
+        x = x + 1e-3 * np.sin(np.arange(x.size))  # away from rest: every term acts
+        out[name] = prep.dynamic.rhs(0.3, x, np.empty_like(x))
+    a, b = out["dolfinx"], out["compiled"]
+    nc = a.size - 13
+    assert np.max(np.abs(a[nc:])) > 0.0
+    assert _rel(a[:nc], b[:nc]) < TOL and _rel(a[nc:], b[nc:]) < 1e-12
