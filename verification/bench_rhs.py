@@ -1,7 +1,8 @@
 """Cost of the explicit right-hand side and of an explicit step, per backend.
 
 For each scene (default: the seed leg ``cases/leg_D0_cyclic.toml`` and Line 2 alone,
-``cases/line2_cyclic.toml``) the statics is solved once; then, for each backend of
+``cases/line2_cyclic.toml``) the statics is solved once per backend (it also sets the
+static balance of each system) and the DOLFINx state is the start of both; then, for each backend of
 :mod:`fem_mooring.backend`, in the same invocation and interleaved round by round:
 
 * ``rhs``: the whole right-hand side the TS calls (coupled lines and bodies for the leg)
@@ -11,8 +12,8 @@ For each scene (default: the seed leg ``cases/leg_D0_cyclic.toml`` and Line 2 al
 
 Wall time (``perf_counter``) and CPU time (``process_time``) are both recorded; the
 table shows medians over ``--rounds`` rounds and the ratio of the medians.  The largest
-relative difference of the two backends' right-hand sides at that state is recorded
-too.  The first call of the compiled backend (numba compilation or its cache load) is
+relative difference of the two backends' right-hand sides is recorded too, at a state
+near the static one (:func:`rhs_difference`).  The first call of the compiled backend (numba compilation or its cache load) is
 timed separately as ``first_call_s``.
 
 Usage: ``fem-mooring bench rhs [--scenes A,B] [--rounds 5] [--json PATH]``.
@@ -53,8 +54,9 @@ def _since(t0) -> tuple[float, float]:
 def prepare(path: Path) -> dict:
     """Both backends' prepared scenes and the static state (solved once)."""
     preps = {b: runner.prepare(load(path, [f"time.backend={b!r}"])) for b in BACKENDS}
-    x0 = runner.initial_state(preps["dolfinx"], log=lambda *a: None)
-    return {"preps": preps, "x0": x0}
+    # each backend's own statics: initial_state also sets the system's static balance
+    xs = {b: runner.initial_state(preps[b], log=lambda *a: None) for b in BACKENDS}
+    return {"preps": preps, "x0": xs["dolfinx"]}
 
 
 def first_call(prep, x0) -> float:
@@ -87,10 +89,14 @@ def time_steps(prep, x0, window: float) -> tuple[float, float, int]:
 
 
 def rhs_difference(preps, x0) -> float:
+    """Largest relative difference of the backends' right-hand sides at t = 0.37 s, at a
+    state moved off the static one by 1e-3 sin(i) in component i (at rest the right-hand
+    side is round-off of a balanced state, and so is its relative difference)."""
+    x = x0 + 1e-3 * np.sin(np.arange(x0.size))
     outs = []
     for b in BACKENDS:
         o = np.zeros(preps[b].dynamic.size)
-        preps[b].dynamic.rhs(0.37, x0, o)
+        preps[b].dynamic.rhs(0.37, x, o)
         outs.append(o)
     a, b = outs
     return float(np.max(np.abs(a - b)) / np.max(np.abs(a)))
