@@ -4,7 +4,7 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.setup-stamp
 OUT    ?= results
 
-.PHONY: setup peers demo test verify lint format bench trade clean compat compat-debian13 compat-sid
+.PHONY: setup peers demo demos test verify lint format bench trade clean compat compat-debian13 compat-sid
 
 setup: $(STAMP)
 
@@ -18,6 +18,10 @@ peers: setup
 
 demo: setup
 	$(PY) -m fem_mooring run cases/leg_D0_cyclic.toml --out $(OUT)/demo
+
+# The literate demos (demos/) at full size, rendered to docs/demos/*.md with their figures.
+demos: setup
+	$(PY) scripts/render_demos.py --out docs/demos
 
 test: peers
 	$(PY) -m pytest -m "not slow" tests

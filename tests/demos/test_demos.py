@@ -1,0 +1,65 @@
+"""The literate demos (``demos/``) run as tests, at their reduced size.
+
+Each demo runs as its own process with ``FEM_MOORING_DEMO_SIZE=small``, its figures and
+the JSON of the quantities it checked in a temporary directory.  A demo ends with its own
+assertions, so a non-zero exit status fails the test; the test then reads the checked
+quantities back and asserts them again, with the demo's output in the failure message.
+The rendering (``make demos``) is checked on its cell parser only.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from scripts.render_demos import cells
+from tests.helpers import ROOT, cli_env
+
+DEMOS = ROOT / "demos"
+
+
+def run_demo(name: str, tmp_path) -> dict:
+    """Run ``demos/<name>.py`` at the small size; the quantities it checked."""
+    results = tmp_path / "results.json"
+    env = cli_env(
+        FEM_MOORING_DEMO_SIZE="small",
+        FEM_MOORING_DEMO_FIGURES=str(tmp_path),
+        FEM_MOORING_DEMO_RESULTS=str(results),
+    )
+    proc = subprocess.run(
+        [sys.executable, str(DEMOS / f"{name}.py")],
+        env=env,
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    print(proc.stdout)
+    assert list(tmp_path.glob("*.png")), "the demo wrote no figure"
+    return json.loads(results.read_text())
+
+
+def test_taut_string(tmp_path):
+    """Period within 0.2 % of the closed form; the hand-written form and CableSystem agree
+    to round-off; the Gauss-rule mass matrix is diagonal."""
+    r = run_demo("demo_taut_string", tmp_path)
+    assert abs(r["period_error"]) < 2e-3
+    assert abs(r["period_cablesystem"] / r["period"] - 1.0) < 1e-10
+    assert r["state_difference"] < 1e-8
+    assert r["off_diagonal_mass"] < 1e-12
+
+
+@pytest.mark.parametrize("path", sorted(DEMOS.glob("demo_*.py")), ids=lambda p: p.stem)
+def test_demo_layout(path):
+    """Every demo opens with a Markdown cell, alternates Markdown and code, reads the size
+    switch and ends with assertions."""
+    cs = cells(path.read_text())
+    assert cs[0][0] == "markdown" and "$" in cs[0][1]
+    assert any(k == "code" for k, _ in cs)
+    text = path.read_text()
+    assert "FEM_MOORING_DEMO_SIZE" in text and "FEM_MOORING_DEMO_RESULTS" in text
+    assert cs[-1][0] == "code" and "assert " in cs[-1][1]
