@@ -293,6 +293,23 @@ def make_term(name: str, **params):
     return _CLASSES[name](**params)
 
 
+def register_term(cls: type[Term]) -> type[Term]:
+    """Make a :class:`Term` subclass buildable by its ``name`` (:func:`make_term`), so that
+    a :class:`fem_mooring.line.LineSpec` may list it in ``terms``; returns ``cls``.
+
+    Scene files keep to the built-in terms (:data:`TERMS`).  Registering the same class
+    again is allowed; another class under a taken name is not.
+
+    Raises:
+        ValueError: the name is taken (by a built-in or another registered term).
+    """
+    name = cls.name
+    if name in ("tension", "added_mass", "source") or _CLASSES.get(name, cls) is not cls:
+        raise ValueError(f"term name {name!r} is taken")
+    _CLASSES[name] = cls
+    return cls
+
+
 __all__ = [
     "AddedMass",
     "CableState",
@@ -307,4 +324,5 @@ __all__ = [
     "Term",
     "make_law",
     "make_term",
+    "register_term",
 ]

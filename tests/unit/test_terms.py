@@ -63,3 +63,24 @@ def test_seabed_inactive_above_the_bed():
     s = uniform_system({}, z=-19.0, depth=20.0)
     f = integrate_force(s, Seabed(1e5, 1e3, 0.5, 0.01))
     np.testing.assert_allclose(f, 0.0)
+
+
+def test_register_term_builds_by_name(monkeypatch):
+    """A registered Term subclass is built by make_term; a taken name is refused."""
+    from fem_mooring import terms
+
+    class Constant(terms.Term):
+        name = "constant_push"
+
+        def __init__(self, f):
+            self.f = f
+
+    monkeypatch.setattr(terms, "_CLASSES", dict(terms._CLASSES))
+    assert terms.register_term(Constant) is Constant
+    assert terms.register_term(Constant) is Constant  # the same class again
+    assert isinstance(terms.make_term("constant_push", f=1.0), Constant)
+    for taken in ("drag", "tension", "source"):
+        other = type("Other", (terms.Term,), {"name": taken})
+        with pytest.raises(ValueError, match="taken"):
+            terms.register_term(other)
+    assert terms.TERMS == ("tension", *terms.TERM_PARAMS)  # scene names unchanged
