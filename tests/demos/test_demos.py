@@ -63,3 +63,13 @@ def test_demo_layout(path):
     text = path.read_text()
     assert "FEM_MOORING_DEMO_SIZE" in text and "FEM_MOORING_DEMO_RESULTS" in text
     assert cs[-1][0] == "code" and "assert " in cs[-1][1]
+
+
+def test_add_a_term(tmp_path):
+    """The new term's force on a known state is its formula; its MMS order reaches
+    P + 1 − 0.3 for P = 1, 2 (N = 8 → 16)."""
+    r = run_demo("demo_add_a_term", tmp_path)
+    assert r["unit_error"] < 1e-11
+    for p, rate in r["rates_r"].items():
+        assert rate >= int(p) + 1 - 0.3
+        assert r["rates_v"][p] >= int(p) + 1 - 0.3
