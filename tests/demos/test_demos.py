@@ -73,3 +73,15 @@ def test_add_a_term(tmp_path):
     for p, rate in r["rates_r"].items():
         assert rate >= int(p) + 1 - 0.3
         assert r["rates_v"][p] >= int(p) + 1 - 0.3
+
+
+def test_convergence(tmp_path):
+    """Odd P reach P + 1 − 0.3, even P at least P + 0.4 (N = 8 → 16); p-errors fall by a
+    factor above 3 per degree; P > 1 needs less work than P = 1 for P = 1's finest error."""
+    r = run_demo("demo_convergence", tmp_path)
+    for p, rate in r["rates_r"].items():
+        floor = int(p) + 1 - 0.3 if int(p) % 2 else int(p) + 0.4
+        assert rate >= floor and r["rates_v"][p] >= floor
+    assert r["p_decay_per_degree"] > 3.0
+    w = r["work_at_p1_finest_error"]
+    assert all(w[p] < w["1"] for p in w if p != "1")
