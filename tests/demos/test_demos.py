@@ -85,3 +85,14 @@ def test_convergence(tmp_path):
     assert r["p_decay_per_degree"] > 3.0
     w = r["work_at_p1_finest_error"]
     assert all(w[p] < w["1"] for p in w if p != "1")
+
+
+def test_seed_leg(tmp_path):
+    """The seed leg at P = 2 on 2 + 4 elements: the buoy's horizontal balance at B, a decay
+    test that decays with its spectral peak in 1–10 s, a two-period sweep that completes."""
+    r = run_demo("demo_seed_leg", tmp_path)
+    assert abs(r["horizontal_balance"]) < 1e-5
+    assert r["decay_range_ratio"] < 1.0
+    assert 1.0 < r["decay_peak_period"] < 10.0
+    assert len(r["sweep"]) == 2
+    assert all(v["complete"] for v in r["sweep"].values())
