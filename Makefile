@@ -41,11 +41,11 @@ trade: peers
 	$(PY) -m fem_mooring bench trade --json $(OUT)/bench_trade.json
 
 lint: setup
-	$(VENV)/bin/ruff check fem_mooring buoy verification tests
-	$(VENV)/bin/ruff format --check fem_mooring buoy verification tests
+	$(VENV)/bin/ruff check fem_mooring buoy verification tests demos scripts
+	$(VENV)/bin/ruff format --check fem_mooring buoy verification tests demos scripts
 
 format: setup
-	$(VENV)/bin/ruff format fem_mooring buoy verification tests
+	$(VENV)/bin/ruff format fem_mooring buoy verification tests demos scripts
 
 # `make test` and `make demo` of the current commit in a Debian chroot (root, debootstrap),
 # beside the same run on this machine: SUITE=trixie (Debian 13) or sid.  See CONTRIBUTING.md.
