@@ -4,7 +4,7 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.setup-stamp
 OUT    ?= results
 
-.PHONY: setup peers demo test verify lint format bench trade clean compat compat-debian13 compat-sid
+.PHONY: setup peers demo demos test verify lint format bench trade clean compat compat-debian13 compat-sid
 
 setup: $(STAMP)
 
@@ -18,6 +18,10 @@ peers: setup
 
 demo: setup
 	$(PY) -m fem_mooring run cases/leg_D0_cyclic.toml --out $(OUT)/demo
+
+# The literate demos (demos/) at full size, rendered to docs/demos/*.md with their figures.
+demos: setup
+	$(PY) scripts/render_demos.py --out docs/demos
 
 test: peers
 	$(PY) -m pytest -m "not slow" tests
@@ -37,11 +41,11 @@ trade: peers
 	$(PY) -m fem_mooring bench trade --json $(OUT)/bench_trade.json
 
 lint: setup
-	$(VENV)/bin/ruff check fem_mooring buoy verification tests
-	$(VENV)/bin/ruff format --check fem_mooring buoy verification tests
+	$(VENV)/bin/ruff check fem_mooring buoy verification tests demos scripts
+	$(VENV)/bin/ruff format --check fem_mooring buoy verification tests demos scripts
 
 format: setup
-	$(VENV)/bin/ruff format fem_mooring buoy verification tests
+	$(VENV)/bin/ruff format fem_mooring buoy verification tests demos scripts
 
 # `make test` and `make demo` of the current commit in a Debian chroot (root, debootstrap),
 # beside the same run on this machine: SUITE=trixie (Debian 13) or sid.  See CONTRIBUTING.md.
