@@ -136,7 +136,7 @@ def balance_power(system, x: np.ndarray, k: int) -> float:
     if bal is None:
         return 0.0
     nodes = system.line_nodes[k].ravel()
-    R = sum(bal).reshape(-1, 9)[nodes]
+    R = _balance_rows(system, bal, k)
     X = np.asarray(x)[: system.size].reshape(-1, 9)[nodes]
     v, q = X[:, 3:6], X[:, 6:9]
     stretch = np.linalg.norm(q, axis=1)
@@ -144,6 +144,17 @@ def balance_power(system, x: np.ndarray, k: int) -> float:
     T = np.where(eps > 0.0, system.lines[k].spec.law.elastic(eps), 0.0)
     tq = (T / np.maximum(stretch, 1e-300))[:, None] * q
     return -float(np.sum(v * R[:, 3:6]) + np.sum(tq * R[:, 6:9]))
+
+
+def _balance_rows(system, bal, k: int) -> np.ndarray:
+    """The balance's rows of line k's nodes, Σ R_s over its parts, (nodes, 9); computed
+    once per balance (the balance is a new tuple after every ``set_balance``)."""
+    cache = system.__dict__.setdefault("_balance_rows_cache", {})
+    hit = cache.get(k)
+    if hit is None or hit[0] is not bal:
+        hit = (bal, sum(bal).reshape(-1, 9)[system.line_nodes[k].ravel()])
+        cache[k] = hit
+    return hit[1]
 
 
 def end_power(system, x: np.ndarray) -> float:
