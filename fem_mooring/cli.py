@@ -4,7 +4,7 @@
                     [--json] [--quiet] [--verbose] [--allow-unused-options] [PETSc options]
     fem-mooring check SCENE.toml [--set key=value ...] [--no-build] [PETSc options]
     fem-mooring sweep SCENE.toml --grid key=v1,v2 [--grid ...] --workers N --out DIR
-    fem-mooring verify mms|extremes ...     fem-mooring bench cable|rhs|trade ...
+    fem-mooring verify mms|extremes ...     fem-mooring bench cable|rhs|trade|scale ...
     fem-mooring --version
 
 PETSc options (single dash: ``-ts_type bdf -ts_dt 0.01 -snes_monitor``) are validated on
@@ -270,6 +270,12 @@ def _bench(args) -> int:
             ["--json", str(args.json)] if args.json else []
         )
         return bench_trade.main(argv) or 0
+    if args.bench == "scale":
+        from verification import bench_scale
+
+        argv = ["--legs", args.legs, "--steps", str(args.steps), "--repeats", str(args.repeats)]
+        argv += ["--backend", args.backend] + (["--json", str(args.json)] if args.json else [])
+        return bench_scale.main(argv) or 0
     from verification import bench_cable
 
     argv = (["--quick"] if args.quick else []) + (["--json", str(args.json)] if args.json else [])

@@ -18,6 +18,7 @@ EXAMPLES = {
     "cable": "fem-mooring bench cable --quick --json results/bench_cable.json",
     "rhs": "fem-mooring bench rhs --rounds 5 --json results/bench_rhs.json",
     "trade": "fem-mooring bench trade --periods 5 --quick --json results/bench_trade.json",
+    "scale": "fem-mooring bench scale --legs 1,4,16 --steps 200 --json results/bench_scale.json",
     "identify": "fem-mooring identify results/reproduction/envelope/buoy=D0_period=*/results.h5 "
     "--model quad --periods 4..10 --json results/identify.json",
     "compare": "fem-mooring compare results/cfd.csv results/demo --quantities eta_x,theta",
@@ -310,3 +311,37 @@ def _bench(sub, common) -> None:
         help="write the results to this file, e.g. --json results/bench_trade.json",
     )
     t.add_argument("--resume", action="store_true", help="run only the configurations --json lacks")
+    _bench_scale(bs, common)
+
+
+def _bench_scale(bs, common) -> None:
+    """``bench scale``: cost per dof-step of k copies of the seed leg in one system."""
+    s = _sub(
+        bs,
+        "scale",
+        "cost per dof-step of k independent copies of the seed leg",
+        "Median wall and CPU time of a fixed number of explicit steps of k independent "
+        "copies of the seed leg in one system, per dof and step, with the build and the "
+        "statics timed apart (docs/benchmarks.md).  --legs 1,4 takes about a minute; "
+        "64 legs take several minutes more (the build of the 128-line forms included).",
+        [common],
+    )
+    s.add_argument(
+        "--legs",
+        default="1,4,16,64",
+        help="numbers of copies of the seed leg, e.g. --legs 1,4,16,64",
+    )
+    s.add_argument("--steps", type=int, default=200, help="timed steps per run, e.g. --steps 200")
+    s.add_argument(
+        "--backend",
+        choices=("dolfinx", "compiled"),
+        default="dolfinx",
+        help="the right-hand side's evaluation (time.backend), e.g. --backend compiled",
+    )
+    s.add_argument("--repeats", type=int, default=3, help="timed runs per k, e.g. --repeats 3")
+    s.add_argument(
+        "--json",
+        type=Path,
+        default=None,
+        help="write the results to this file, e.g. --json results/bench_scale.json",
+    )
