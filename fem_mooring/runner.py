@@ -370,7 +370,7 @@ def run_scene(
         write_at_start=ck is None,
     )
     failure = None
-    t_step = time.perf_counter()
+    t_step, c_step = time.perf_counter(), time.process_time()
 
     def deliver(t: float, x: np.ndarray) -> None:
         writer(t, x)
@@ -393,10 +393,12 @@ def run_scene(
         if progress is not None:
             progress.close()
     stepping = time.perf_counter() - t_step
+    stepping_cpu = time.process_time() - c_step
     summary = base(
         "complete" if failure is None else "failed", None if failure is None else str(failure)
     )
     summary["stepping_time_s"] = stepping
+    summary["stepping_cpu_time_s"] = stepping_cpu
     summary["resolution_warning"] = integ.resolution_warning
     if integ.resolution_warning:
         log(integ.resolution_warning["message"])

@@ -1,4 +1,4 @@
-"""Median wall time of one ``RigidBody.rhs`` call per hydrodynamic model (buoy D0).
+"""Median wall and CPU time of one ``RigidBody.rhs`` call per hydrodynamic model (buoy D0).
 
 Usage: ``python3 verification/bench_buoy.py``. Prints one line per model, writes nothing.
 """
@@ -6,6 +6,7 @@ Usage: ``python3 verification/bench_buoy.py``. Prints one line per model, writes
 from __future__ import annotations
 
 import sys
+import time
 import timeit
 from pathlib import Path
 
@@ -21,8 +22,8 @@ NUMBER = 2000
 REPEAT = 15
 
 
-def bench(model: str) -> float:
-    """Return the median time of one rhs call [us] for ``model`` on buoy D0."""
+def bench(model: str) -> tuple[float, float]:
+    """Median wall and CPU time of one rhs call [us] for ``model`` on buoy D0."""
     body = buoy.RigidBody.from_cylinder(buoy.D0, model)
     state = buoy.make_state(
         (20.0, 0.0, -33.2),
@@ -32,14 +33,20 @@ def bench(model: str) -> float:
     )
     forces = np.array([[2.0e4, 0.0, -5.5e4]])
     body.rhs(0.0, state, forces)
-    times = timeit.repeat(lambda: body.rhs(0.0, state, forces), number=NUMBER, repeat=REPEAT)
-    return float(np.median(times)) / NUMBER * 1e6
+    call = lambda: body.rhs(0.0, state, forces)  # noqa: E731
+    wall = timeit.repeat(call, number=NUMBER, repeat=REPEAT)
+    cpu = timeit.Timer(call, timer=time.process_time).repeat(number=NUMBER, repeat=REPEAT)
+    return float(np.median(wall)) / NUMBER * 1e6, float(np.median(cpu)) / NUMBER * 1e6
 
 
 def main() -> None:
-    """Print the median microseconds per rhs call for every model."""
+    """Print the median microseconds (wall, CPU) per rhs call for every model."""
     for model in ("quad", "ind", "xyz", "none"):
-        print(f"{model:5s} {bench(model):7.2f} us per rhs call (median of {REPEAT}x{NUMBER})")
+        wall, cpu = bench(model)
+        print(
+            f"{model:5s} {wall:7.2f} us wall, {cpu:7.2f} us CPU per rhs call "
+            f"(median of {REPEAT}x{NUMBER})"
+        )
 
 
 if __name__ == "__main__":

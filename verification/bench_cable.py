@@ -9,11 +9,12 @@ moving on a 0.5 m circle in the x–z plane with period T_p = 5 s (2-period cosi
 * ``ssp``: PETSc SSP RK3 (4 stages) with Δt from CFL 0.5, re-evaluated every step;
 * ``bdf``: PETSc BDF (order 2) with a **fixed** Δt (0.01 s by default), Newton with LU.
 
-Reported per case: dofs, steps, RHS (or IFunction) calls, wall time of the integration
-(output excluded), time per step and per call, the time spent in the DOLFINx vector and
-matrix assembly (``fem_mooring.compat.assemble_vector`` / ``assemble_matrix`` timed during the
-run) against the rest (PETSc TS, NumPy work, Python), a cross-check of the assembly share
-from a loop of bare ``CableSystem.rhs`` calls against a loop of the bare assembly calls on
+Reported per case: dofs, steps, RHS (or IFunction) calls, wall time (``perf_counter``)
+and CPU time (``process_time``) of the integration (output excluded), time per step and
+per call, the time spent in the DOLFINx vector and matrix assembly
+(``fem_mooring.compat.assemble_vector`` / ``assemble_matrix`` timed during the run) against
+the rest (PETSc TS, NumPy work, Python), a cross-check of the assembly share from a loop of
+bare ``CableSystem.rhs`` calls against a loop of the bare assembly calls on
 the final state, and the range of the fairlead tension over the last five periods.
 
 Usage: ``python3 -m verification.bench_cable --json results/bench_cable.json [--quick]``.
@@ -225,24 +226,27 @@ def bench_case(
             integ = Integrator(system, ts_type=integrator, dt=dt_implicit)
         times, tension = [], []
         timer = AssemblyTimer()
-        output_time = 0.0
+        output_time = output_cpu = 0.0
 
         def record(t, x, timer=timer, times=times, tension=tension):
-            nonlocal output_time
-            c0 = time.perf_counter()
+            nonlocal output_time, output_cpu
+            c0, p0 = time.perf_counter(), time.process_time()
             timer.paused = True
             times.append(t)
             tension.append(fairlead_tension(system, t, x, scratch))
             timer.paused = False
             output_time += time.perf_counter() - c0
+            output_cpu += time.process_time() - p0
 
         with timer:
-            w0 = time.perf_counter()
+            w0, p0 = time.perf_counter(), time.process_time()
             x_end = integ.run(x_static, 0.0, out_times, callback=record)
             wall = time.perf_counter() - w0 - output_time
+            cpu = time.process_time() - p0 - output_cpu
         if best is None or wall < best["wall"]:
             best = {
                 "wall": wall,
+                "cpu": cpu,
                 "integ": integ,
                 "timer": timer,
                 "times": np.array(times),
@@ -273,8 +277,10 @@ def bench_case(
         "rhs_calls": calls,
         "mean_dt_s": t_end / steps,
         "wall_time_s": wall,
+        "cpu_time_s": best["cpu"],
         "output_time_s": best["output"],
         "time_per_step_s": wall / steps,
+        "cpu_time_per_step_s": best["cpu"] / steps,
         "time_per_rhs_s": rhs_time / calls,
         "rhs_time_source": rhs_source,
         "vector_assembly_time_s": timer.vector_time,
@@ -338,7 +344,8 @@ def run(
     Returns:
         ``{"case": ..., "environment": ..., "records": [...]}``; each record has ``degree``,
         ``elements``, ``integrator``, ``step_control``, ``dofs``, ``steps``, ``rhs_calls``,
-        ``wall_time_s`` (integration only), ``time_per_step_s``, ``time_per_rhs_s``,
+        ``wall_time_s`` and ``cpu_time_s`` (integration only), ``time_per_step_s``,
+        ``cpu_time_per_step_s``, ``time_per_rhs_s``,
         ``assembly_time_s``, ``rest_time_s``, ``assembly_fraction``,
         ``vector_assembly_*``/``matrix_assembly_*`` (time [s] and calls), the loop cross-check
         ``loop_rhs_time_s``, ``loop_assembly_time_s``, and the fairlead tension
@@ -377,7 +384,8 @@ def run(
 
 
 HEADER = (
-    f"{'P':>2} {'N':>3} {'TS':>4} {'dofs':>5} {'steps':>7} {'wall s':>8} {'us/step':>8} "
+    f"{'P':>2} {'N':>3} {'TS':>4} {'dofs':>5} {'steps':>7} {'wall s':>8} {'CPU s':>8} "
+    f"{'us/step':>8} "
     f"{'us/rhs':>7} {'asm %':>6} {'loop %':>6} {'Tmin kN':>8} {'Tmax kN':>8} {'range kN':>8}"
 )
 
@@ -386,7 +394,8 @@ def format_row(r: dict) -> str:
     """One table row of a case record."""
     return (
         f"{r['degree']:>2} {r['elements']:>3} {r['integrator']:>4} {r['dofs']:>5} "
-        f"{r['steps']:>7} {r['wall_time_s']:>8.2f} {r['time_per_step_s'] * 1e6:>8.1f} "
+        f"{r['steps']:>7} {r['wall_time_s']:>8.2f} {r['cpu_time_s']:>8.2f} "
+        f"{r['time_per_step_s'] * 1e6:>8.1f} "
         f"{r['time_per_rhs_s'] * 1e6:>7.1f} {100 * r['assembly_fraction']:>6.1f} "
         f"{100 * r['loop_assembly_fraction']:>6.1f} {r['tension_min_N'] / 1e3:>8.3f} "
         f"{r['tension_max_N'] / 1e3:>8.3f} {r['tension_range_N'] / 1e3:>8.3f}"

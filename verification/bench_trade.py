@@ -3,10 +3,10 @@
 The scene is ``cases/leg_D0_cyclic.toml`` (buoy D0, quadrature drag, fairlead circle
 a = 0.5 m, 10 periods) at T_p = 5 s and 4 s.  For every configuration (P, elements per
 line, integrator, CFL or Δt) the run's τ̂_B, τ̂_C, η̂_x and θ̂ are compared with the
-project's own finest run (the *reference*), and the stepping wall time is the median of
-``--repeats`` runs made in the same invocation (one core).  The statics and the form
-compilation are excluded from the time of both codes (MoorDyn: its initial-condition
-solve).
+project's own finest run (the *reference*), and the stepping wall time (and, next to it,
+the CPU time) is the median of ``--repeats`` runs made in the same invocation (one core).
+The statics and the form compilation are excluded from the time of both codes (MoorDyn:
+its initial-condition solve).
 
 MoorDyn v2 (optional extra, :mod:`verification.peer_moordyn`) runs the same scene with
 5–80 segments per line and dtM up to its stability limit; its errors are measured twice:
@@ -124,7 +124,7 @@ def run_ours(cfg: dict, period: float, repeats: int, extra: list[str] = ()) -> d
     from fem_mooring.runner import run_scene
 
     logging.getLogger().setLevel(logging.WARNING)  # the FFCx JIT logs at INFO
-    times, summary = [], None
+    times, cpu_times, summary = [], [], None
     for _ in range(repeats):
         sc = scene_mod.load(SCENE, overrides(cfg, period, extra))
         with tempfile.TemporaryDirectory(prefix="fem_mooring_trade_") as tmp:
@@ -133,10 +133,13 @@ def run_ours(cfg: dict, period: float, repeats: int, extra: list[str] = ()) -> d
             except NumericalFailure as exc:  # diagnosed: recorded, the study goes on
                 return {"failure": str(exc), "times_s": times}
         times.append(summary["stepping_time_s"])
+        cpu_times.append(summary["stepping_cpu_time_s"])
     out = {q: float(summary[q]) for q in QUANTITIES}
     out.update(
         times_s=times,
         wall_time_s=statistics.median(times),
+        cpu_times_s=cpu_times,
+        cpu_time_s=statistics.median(cpu_times),
         steps=summary["steps"],
         dofs=summary["dofs"],
         rhs_calls=summary["rhs_calls"],
@@ -154,7 +157,7 @@ def run_moordyn(
 
     sc = scene_mod.load(SCENE, [*extra, f"lines.line2.end.period={period}"])
     segs = {ln.name: segments for ln in sc.lines}
-    times, s = [], None
+    times, cpu_times, s = [], [], None
     for _ in range(repeats):
         try:
             s = pm.summary(sc, pm.run(sc, segments=segs, dt=dt))
@@ -163,8 +166,10 @@ def run_moordyn(
         if not all(math.isfinite(s[q]) for q in QUANTITIES):
             return {"failure": "non-finite result (unstable step)"}
         times.append(s["wall_time_s"])
+        cpu_times.append(s["cpu_time_s"])
     out = {q: float(s[q]) for q in QUANTITIES}
     out.update(times_s=times, wall_time_s=statistics.median(times))
+    out.update(cpu_times_s=cpu_times, cpu_time_s=statistics.median(cpu_times))
     return out
 
 

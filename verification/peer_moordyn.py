@@ -329,12 +329,13 @@ def run(
     scheme: str = "RK2",
     output_dt: float | None = None,
 ) -> dict:
-    """Run the scene in MoorDyn; returns time series and wall times.
+    """Run the scene in MoorDyn; returns time series, wall and CPU times.
 
     Returns:
         dict with ``t`` [s], ``T_B``, ``T_C`` [N] (Line 1 at s = L, Line 2 at s = L, as in
         the scene's analysis points), ``x_F``, ``z_F`` [m], ``pitch`` [rad], ``x_B``, ``x_C``
-        [m], ``wall_time_s`` (stepping only) and ``init_time_s`` (input, statics).
+        [m], ``wall_time_s`` and ``cpu_time_s`` (stepping only) and ``init_time_s`` (input,
+        statics).
     """
     import moordyn
 
@@ -371,16 +372,18 @@ def run(
             rec["x_C"].append(float(motion(t)[0][0]))
 
         record(0.0)
-        t1 = time.perf_counter()
+        t1, c1 = time.perf_counter(), time.process_time()
         for i in range(n):
             t = i * out_dt
             x, v = motion(t + out_dt)
             moordyn.Step(system, list(x), list(v), t, out_dt)
             record(t + out_dt)
         wall = time.perf_counter() - t1
+        cpu = time.process_time() - c1
         moordyn.Close(system)
     out = {k: np.asarray(v) for k, v in rec.items()}
     out["wall_time_s"] = wall
+    out["cpu_time_s"] = cpu
     out["init_time_s"] = t_init
     return out
 
@@ -463,6 +466,7 @@ def summary(scene, series: dict) -> dict:
         "tension_range_C": tension_range(series["T_C"][sel]),
         "tension_min_C": float(series["T_C"][sel].min()),
         "wall_time_s": float(series["wall_time_s"]),
+        "cpu_time_s": float(series["cpu_time_s"]),
         "init_time_s": float(series["init_time_s"]),
     }
     if scene.bodies:

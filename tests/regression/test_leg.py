@@ -54,6 +54,8 @@ def test_leg_summary_pinned(tmp_path):
         "slack_line2",
         "steps",
         "wall_time_s",
+        "stepping_time_s",
+        "stepping_cpu_time_s",
     ):
         assert k in got
     assert (tmp_path / "leg.png").exists()
