@@ -136,7 +136,7 @@ def balance_power(system, x: np.ndarray, k: int) -> float:
     if bal is None:
         return 0.0
     nodes = system.line_nodes[k].ravel()
-    R = sum(bal).reshape(-1, 9)[nodes]
+    R = sum(b.reshape(-1, 9)[nodes] for b in bal)  # line k's rows only: O(line) per call
     X = np.asarray(x)[: system.size].reshape(-1, 9)[nodes]
     v, q = X[:, 3:6], X[:, 6:9]
     stretch = np.linalg.norm(q, axis=1)
