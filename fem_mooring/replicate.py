@@ -56,7 +56,7 @@ def replicate_data(data: dict, copies: int, spacing: float) -> dict:
         SceneError: ``copies`` below 1, or an end that cannot be moved (a motion table
             read from a file).
     """
-    if not isinstance(copies, int) or copies < 1:
+    if isinstance(copies, bool) or not isinstance(copies, int) or copies < 1:
         raise SceneError("copies", f"expected a positive integer, got {copies!r}")
     out = copy.deepcopy(data)
     lines = data.get("lines", [])
