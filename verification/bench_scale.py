@@ -29,6 +29,8 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
+
 try:
     import fem_mooring  # noqa: F401
 except ImportError:  # running from a source checkout without installation
@@ -39,7 +41,7 @@ from fem_mooring.backend import BACKENDS
 from fem_mooring.errors import NumericalFailure, SceneError
 from fem_mooring.output import write_json
 from fem_mooring.replicate import replicate, tile_state
-from fem_mooring.scene import load
+from fem_mooring.scene import Scene, load
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENE = ROOT / "cases" / "leg_D0_cyclic.toml"
@@ -100,8 +102,15 @@ def time_steps(prep: runner.Prepared, x0, steps: int) -> tuple[float, float]:
     return w, c
 
 
-def prepare_legs(scene, legs: int, single: runner.Prepared, x1, statics_s: float) -> dict:
-    """The k-leg system ready to step: ``prep``, ``x0`` and its record's build fields."""
+def prepare_legs(
+    scene: Scene, legs: int, single: runner.Prepared, x1: np.ndarray, statics_s: float
+) -> dict:
+    """The k-leg system ready to step: ``prep``, ``x0`` and its record's build fields.
+
+    Args:
+        scene: the one-leg scene.  legs: k.  single: the one-leg system and ``x1`` its
+            initial state.  statics_s: the time of the one-leg statics [s].
+    """
     t0 = _clock()
     prep = runner.prepare(replicate(scene, legs, SPACING))
     build_s, build_cpu_s = _since(t0)
@@ -120,11 +129,21 @@ def prepare_legs(scene, legs: int, single: runner.Prepared, x1, statics_s: float
 
 
 def bench(legs: list[int], steps: int, repeats: int, backend: str, log=print) -> dict:
-    """Time ``steps`` steps of k-leg systems for every k in ``legs`` (see the module)."""
+    """Time ``steps`` steps of the k-leg system for every k in ``legs`` (see the module).
+
+    Args:
+        legs: numbers of copies k.  steps: timed steps per run.  repeats: timed runs per k
+            (the records hold their medians).  backend: ``time.backend``.  log: progress.
+
+    Returns:
+        ``scene``, ``backend``, ``spacing_m`` [m], ``repeats``, ``cpus``, ``load_average``
+        (1, 5 and 15 min, before and after), ``records`` (one per k; times [s], costs
+        [µs per dof and step]) and ``ratio`` (:func:`_ratio`).
+    """
     scene = load(SCENE, [f"time.backend={backend!r}"])
     load_before = os.getloadavg()
-    t0 = _clock()
     single = runner.prepare(replicate(scene, 1, SPACING))
+    t0 = _clock()
     x1 = runner.initial_state(single, log=lambda *a: None)
     statics_s, _ = _since(t0)
     cases = {}
