@@ -322,8 +322,9 @@ def _bench_scale(bs, common) -> None:
         "cost per dof-step of k independent copies of the seed leg",
         "Median wall and CPU time of a fixed number of explicit steps of k independent "
         "copies of the seed leg in one system, per dof and step, with the build and the "
-        "statics timed apart (docs/benchmarks.md).  --legs 1,4 takes about a minute; "
-        "64 legs take several minutes more (the build of the 128-line forms included).",
+        "statics timed apart (docs/benchmarks.md).  --legs 1,4 takes well under a minute "
+        "(plus the form compilation on a first run); 64 legs take a few minutes (a first "
+        "build of their forms compiles 128 lines: 80 s on 2 cores).",
         [common],
     )
     s.add_argument(
