@@ -13,8 +13,8 @@ static balance of each system) and the DOLFINx state is the start of both; then,
 Wall time (``perf_counter``) and CPU time (``process_time``) are both recorded; the
 table shows medians over ``--rounds`` rounds and the ratio of the medians.  The largest
 relative difference of the two backends' right-hand sides is recorded too, at a state
-near the static one (:func:`rhs_difference`).  The first call of the compiled backend (numba compilation or its cache load) is
-timed separately as ``first_call_s``.
+near the static one (:func:`rhs_difference`).  The first call of the compiled backend
+(numba compilation or its cache load) is timed separately as ``first_call_s``.
 
 Usage: ``fem-mooring bench rhs [--scenes A,B] [--rounds 5] [--json PATH]``.
 """
