@@ -75,17 +75,18 @@ def run_point(scene_path: str, sets: list[str], out: str) -> dict:
 
     A point killed earlier continues from its checkpoint when it has one of this scene.
     """
-    import logging
-
     _init_petsc_self()
     from . import scene as scene_mod
+    from .console import setup_logging
     from .errors import NumericalFailure
     from .output import write_json
     from .runner import run_scene
 
-    logging.getLogger().setLevel(logging.WARNING)
     t0 = time.perf_counter()
     out_p = Path(out)
+    out_p.mkdir(parents=True, exist_ok=True)
+    # as ``run``: the JIT compiler's INFO lines go to the point's run.log, not the console
+    setup_logging(log_file=out_p / "run.log")
     try:
         sc = scene_mod.load(scene_path, sets)
         text = Path(scene_path).read_text() + "\n# overrides: " + " ".join(sets) + "\n"
