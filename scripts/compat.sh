@@ -176,7 +176,7 @@ fi
 
 # ------------------------------------------------------------------ summary -------
 versions() {  # versions RUNNER
-  "$1" "python3 -c 'import dolfinx, petsc4py, numpy, sys; \
+  "$1" "/usr/bin/python3 -c 'import dolfinx, petsc4py, numpy, sys; \
 print(\"python\", sys.version.split()[0], \"dolfinx\", dolfinx.__version__, \
 \"petsc4py\", petsc4py.__version__, \"numpy\", numpy.__version__)'" 2>/dev/null || echo "(versions n/a)"
 }
