@@ -205,6 +205,9 @@ opts = PETSc.Options("demo_")  # the method, as PETSc options under a prefix
 opts.setValue("ts_type", "ssp")
 opts.setValue("ts_ssp_type", "rks3")
 opts.setValue("ts_ssp_nstages", 4)
+# PETSc 3.25 renamed -ts_ssp_nstages to -ts_ssp_num_stages (and ignores the old name);
+# fem_mooring.compat sets the new name beside the old one on such a PETSc
+compat.alias_petsc_options(opts, [])
 ts = PETSc.TS().create(comm=PETSc.COMM_SELF)
 ts.setOptionsPrefix("demo_")
 ts.setFromOptions()

@@ -70,6 +70,16 @@ def _restart_point(out: Path, sc) -> Path | None:
     return f if ok else None
 
 
+def _worker_context():
+    """The workers' start method: ``fork`` where there is one (POSIX), as Python up to 3.13
+    chose on Linux.  Python 3.14 defaults to ``forkserver``, whose server imports the
+    caller's main module again: a script that runs a sweep at its top level (a demo) would
+    run again inside it, and the pool breaks (``ConnectionResetError``)."""
+    import multiprocessing as mp
+
+    return mp.get_context("fork") if "fork" in mp.get_all_start_methods() else None
+
+
 def run_point(scene_path: str, sets: list[str], out: str) -> dict:
     """Run one point (in a worker process); returns its summary or its failure.
 
@@ -208,7 +218,7 @@ def sweep(
     else:
         from concurrent.futures import ProcessPoolExecutor
 
-        pool = ProcessPoolExecutor(max_workers=max(1, workers))
+        pool = ProcessPoolExecutor(max_workers=max(1, workers), mp_context=_worker_context())
     with pool:
         futs = {}
         for a in todo:
