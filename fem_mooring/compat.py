@@ -244,28 +244,61 @@ def interpolate_expression(f, expr) -> None:
 
 
 # ------------------------------------------------------- compiled-backend gather maps
+COMPILED_VERSIONS = ((0, 9), (0, 11))
+"""DOLFINx versions after 0.5 whose form data :func:`form_layout` reads (0.10 is not checked)."""
+
+
 def form_layout(compiled, ufl_form) -> dict:
-    """What the compiled backend needs of a compiled linear form (DOLFINx 0.5).
+    """What the compiled backend needs of a compiled linear form (DOLFINx 0.5, 0.9, 0.11).
 
     Returns a dict with ``integrals``: (type, kernel address, flat entity list) per
     integral, type 0 cell, 1 exterior facet, 2 interior facet, the entities as DOLFINx
     gives them to its own assembler; ``ids``: the subdomain id of each integral;
     ``coefficients``: the ``fem.Function`` objects in the kernels' order; ``constants``:
     the ``fem.Constant`` objects in packing order; ``facet_permutations``: whether a
-    kernel needs them.
+    kernel needs them; ``vertex_integrals``: how many vertex integrals the form has;
+    ``custom_data``: whether a kernel takes a seventh argument (``void* custom_data``,
+    FFCx 0.10 on; passed as a null pointer, as DOLFINx does).
 
     Raises:
         NotImplementedError: on a DOLFINx this layout is not written for (the message
-            names the version).
+            names the version), or a form with two kernels on one subdomain id.
     """
-    if not LEGACY:
+    if LEGACY:
+        uf = compiled.ufcx_form
+        integrals, ids, perms, vertex = _integrals_05(compiled)
+        positions = uf.original_coefficient_position
+    elif VERSION in COMPILED_VERSIONS:
+        uf = _ufcx_form(compiled)
+        integrals, ids, perms, vertex = _integrals_ufcx(compiled, uf)
+        positions = uf.original_coefficient_positions
+    else:
         raise NotImplementedError(
-            f"the compiled backend reads DOLFINx 0.5 form data; this is DOLFINx "
-            f"{dolfinx.__version__}"
+            f"the compiled backend reads the form data of DOLFINx 0.5, 0.9 and 0.11; "
+            f"this is DOLFINx {dolfinx.__version__}"
         )
+    original = ufl_form.coefficients()
+    return {
+        "integrals": integrals,
+        "ids": ids,
+        "coefficients": [original[positions[i]] for i in range(uf.num_coefficients)],
+        "constants": list(ufl_form.constants()),
+        "facet_permutations": perms,
+        "vertex_integrals": vertex,
+        "custom_data": VERSION >= (0, 11),
+    }
+
+
+def _kernel_address(integral) -> int:
     import cffi
 
-    ffi = cffi.FFI()
+    return int(cffi.FFI().cast("intptr_t", integral.tabulate_tensor_float64))
+
+
+def _integrals_05(compiled) -> tuple[list, list, bool, int]:
+    """(integrals, ids, facet permutations needed, vertex integrals) on DOLFINx 0.5: the
+    ``fem.Form`` is the C++ form; ``ufcx_form.integrals(type)`` and ``integral_ids(type)``
+    per type, entities from ``domains(type, id)``."""
     uf = compiled.ufcx_form
     types = {
         0: dolfinx.cpp.fem.IntegralType.cell,
@@ -278,22 +311,48 @@ def form_layout(compiled, ufl_form) -> dict:
             integ = uf.integrals(t)[i]
             perms = perms or bool(integ.needs_facet_permutations)
             ents = np.asarray(compiled.domains(itype, uf.integral_ids(t)[i]), dtype=np.int32)
-            addr = int(ffi.cast("intptr_t", integ.tabulate_tensor_float64))
-            integrals.append((t, addr, ents.ravel().copy()))
+            integrals.append((t, _kernel_address(integ), ents.ravel().copy()))
             ids.append(int(uf.integral_ids(t)[i]))
-    original = ufl_form.coefficients()
-    coefficients = [
-        original[uf.original_coefficient_position[i]] for i in range(uf.num_coefficients)
-    ]
     vertex = uf.num_integrals(3) if hasattr(uf, "num_integrals") else 0
-    return {
-        "integrals": integrals,
-        "ids": ids,
-        "coefficients": coefficients,
-        "constants": list(ufl_form.constants()),
-        "facet_permutations": perms,
-        "vertex_integrals": vertex,
-    }
+    return integrals, ids, perms, vertex
+
+
+def _ufcx_form(compiled):
+    """The UFCx form of a compiled form (0.11 holds one per cell type: the mesh has one)."""
+    uf = compiled.ufcx_form
+    return uf[0] if isinstance(uf, list | tuple) else uf
+
+
+def _integrals_ufcx(compiled, uf) -> tuple[list, list, bool, int]:
+    """(integrals, ids, facet permutations needed, vertex integrals) on DOLFINx 0.9 and 0.11.
+
+    The UFCx form lists every kernel in ``form_integrals``, type after type (cell, exterior
+    facet, interior facet; 0.11 adds vertex and ridge), each type's from
+    ``form_integral_offsets[t]`` on, sorted by subdomain id (``form_integral_ids``).  The
+    C++ form (``compiled._cpp_object``) gives the entities: ``domains(type, id)`` on 0.9,
+    ``domains(type, i)`` with i the kernel's index within its type on 0.11.
+    """
+    it = fem.IntegralType
+    types = (it.cell, it.exterior_facet, it.interior_facet)
+    off = uf.form_integral_offsets
+    cpp = compiled._cpp_object
+    integrals, ids, perms = [], [], False
+    for t, itype in enumerate(types):
+        type_ids = [int(uf.form_integral_ids[k]) for k in range(off[t], off[t + 1])]
+        if len(set(type_ids)) < len(type_ids):
+            raise NotImplementedError(f"two kernels on one subdomain id ({type_ids})")
+        for i, sid in enumerate(type_ids):
+            integ = uf.form_integrals[off[t] + i]
+            perms = perms or bool(integ.needs_facet_permutations)
+            try:
+                ents = cpp.domains(itype, i if VERSION >= (0, 11) else sid)
+            except RuntimeError:  # a subdomain id no entity carries: nothing to integrate
+                ents = np.zeros(0, dtype=np.int32)
+            ents = np.asarray(ents, dtype=np.int32).ravel().copy()
+            integrals.append((t, _kernel_address(integ), ents))
+            ids.append(sid)
+    vertex = int(off[4] - off[3]) if VERSION >= (0, 11) else 0
+    return integrals, ids, perms, vertex
 
 
 def facet_permutations(domain) -> np.ndarray:
@@ -320,6 +379,8 @@ def geometry_arrays(domain) -> tuple[np.ndarray, np.ndarray]:
     g = domain.geometry
     if LEGACY:
         gdm = np.asarray(g.dofmap.array, dtype=np.int32).reshape(num_cells(domain), -1)
+    elif VERSION >= (0, 11):  # one geometry dofmap per cell type; ``dofmap`` is deprecated
+        gdm = np.asarray(g.dofmaps[0], dtype=np.int32)
     else:
         gdm = np.asarray(g.dofmap, dtype=np.int32)
     return gdm.copy(), np.asarray(g.x, dtype=np.float64)

@@ -28,6 +28,7 @@ class _FormData:
         if lay["vertex_integrals"]:
             raise _refuse("a vertex integral (dP) in the residual")
         integ = lay["integrals"]
+        self.custom_data = bool(lay["custom_data"])
         #: row of the boundary-flux table of each exterior-facet subdomain id
         self.facet_row = {i: r for r, (i, (t, _, _)) in enumerate(zip(lay["ids"], integ)) if t == 1}
         self.fsum = np.zeros((max(len(integ), 1), store.system.V.dofmap.index_map_bs))
@@ -142,7 +143,8 @@ class CompiledRHS:
         vdm, bs = compat.dofmap_array(s.V)
         gdm, gx = compat.geometry_arrays(s.mesh)
         perms = compat.facet_permutations(s.mesh)
-        self.shared = (self.store.dm, gdm, gx, vdm, np.int64(bs), perms)
+        cd = self.forms[0].custom_data
+        self.shared = (self.store.dm, gdm, gx, vdm, np.int64(bs), perms, cd)
         self.n = s.size
         self.R = np.zeros(self.n)
         self.R2 = np.zeros(self.n)

@@ -22,22 +22,43 @@ from numba import njit, types
 from numba.extending import intrinsic
 
 
-@intrinsic
-def _call_kernel(typingctx, addr, A, w, c, x, ent, perm):
-    """Call ``void kernel(double*, const double*, const double*, const double*,
-    const int*, const uint8_t*)`` at address ``addr`` with the arrays' data pointers."""
-    sig = types.void(addr, A, w, c, x, ent, perm)
+def _kernel_intrinsic(custom_data: bool):
+    """An intrinsic calling the kernel at an address with the arrays' data pointers:
+    ``void kernel(double*, const double*, const double*, const double*, const int*,
+    const uint8_t*)``, with ``void* custom_data`` (a null pointer) as a seventh argument
+    when ``custom_data``."""
 
-    def codegen(context, builder, signature, args):
-        ptrs = []
-        for ty, val in zip(signature.args[1:], args[1:]):
-            ptrs.append(context.make_array(ty)(context, builder, val).data)
-        fnty = lir.FunctionType(lir.VoidType(), [p.type for p in ptrs])
-        fn = builder.inttoptr(args[0], fnty.as_pointer())
-        builder.call(fn, ptrs)
-        return context.get_dummy_value()
+    def call(typingctx, addr, A, w, c, x, ent, perm):
+        sig = types.void(addr, A, w, c, x, ent, perm)
 
-    return sig, codegen
+        def codegen(context, builder, signature, args):
+            ptrs = []
+            for ty, val in zip(signature.args[1:], args[1:]):
+                ptrs.append(context.make_array(ty)(context, builder, val).data)
+            if custom_data:
+                ptrs.append(lir.Constant(lir.IntType(8).as_pointer(), None))
+            fnty = lir.FunctionType(lir.VoidType(), [p.type for p in ptrs])
+            fn = builder.inttoptr(args[0], fnty.as_pointer())
+            builder.call(fn, ptrs)
+            return context.get_dummy_value()
+
+        return sig, codegen
+
+    call.__name__ = "_call_kernel_data" if custom_data else "_call_kernel"
+    return intrinsic(call)
+
+
+_call_kernel = _kernel_intrinsic(False)
+_call_kernel_data = _kernel_intrinsic(True)
+
+
+@njit(cache=True)
+def _kernel(custom, addr, A, w, c, x, ent, perm):
+    """Call one kernel, with the null ``custom_data`` argument when ``custom``."""
+    if custom:
+        _call_kernel_data(addr, A, w, c, x, ent, perm)
+    else:
+        _call_kernel(addr, A, w, c, x, ent, perm)
 
 
 @njit(cache=True)
@@ -60,7 +81,7 @@ def _geometry(xbuf, base, cell, gdm, gx):
 
 
 @njit(cache=True)
-def assemble(out, fsum, addr, itype, eoff, ents, coef, consts, W, dm, gdm, gx, vdm, bs, fperm):
+def assemble(out, fsum, addr, itype, eoff, ents, coef, consts, W, dm, gdm, gx, vdm, bs, fperm, cd):
     """Add the form's vector into ``out`` (length bs × number of test-space nodes).
 
     ``fsum[i]`` gets, for an exterior-facet integral i, the sum of its element vector over
@@ -76,6 +97,7 @@ def assemble(out, fsum, addr, itype, eoff, ents, coef, consts, W, dm, gdm, gx, v
         gdm, gx: geometry dofmap (cells, 2) and coordinates (vertices, 3).
         vdm: test-space dofmap (cells, nodes per cell).  bs: test-space block size.
         fperm: facet permutation codes per (cell, local facet), 2 facets per cell.
+        cd: whether the kernels take the ``custom_data`` argument.
     """
     nd = vdm.shape[1]
     ncoef = 0
@@ -100,7 +122,7 @@ def assemble(out, fsum, addr, itype, eoff, ents, coef, consts, W, dm, gdm, gx, v
                 _gather_second(wbuf, c1, coef, dm, W)
                 _geometry(xbuf, 0, c0, gdm, gx)
                 _geometry(xbuf, 3 * gdm.shape[1], c1, gdm, gx)
-                _call_kernel(addr[i], A, wbuf, consts, xbuf, ent, perm)
+                _kernel(cd, addr[i], A, wbuf, consts, xbuf, ent, perm)
                 _scatter(out, A, 0, c0, vdm, bs)
                 _scatter(out, A, nd * bs, c1, vdm, bs)
             else:
@@ -109,7 +131,7 @@ def assemble(out, fsum, addr, itype, eoff, ents, coef, consts, W, dm, gdm, gx, v
                 perm[0] = fperm[2 * c0 + ent[0]] if t == 1 else 0
                 _gather(wbuf, 0, c0, coef, dm, W, 1)
                 _geometry(xbuf, 0, c0, gdm, gx)
-                _call_kernel(addr[i], A, wbuf, consts, xbuf, ent, perm)
+                _kernel(cd, addr[i], A, wbuf, consts, xbuf, ent, perm)
                 _scatter(out, A, 0, c0, vdm, bs)
                 if t == 1:
                     for j in range(nd):
@@ -173,17 +195,17 @@ def cable_rhs(
     balance bal[0] (and, for a visco-elastic law, q_t into W[n:2n] and then form b minus
     bal[1]), then M⁻¹R into ``out``; the boundary fluxes of the exterior-facet integrals into
     F (form a) and F2 (form b)."""
-    dm, gdm, gx, vdm, bs, fperm = shared
+    dm, gdm, gx, vdm, bs, fperm, cd = shared
     W[:n] = x
     R[:] = 0.0
-    assemble(R, F, fa[0], fa[1], fa[2], fa[3], fa[4], ca, W, dm, gdm, gx, vdm, bs, fperm)
+    assemble(R, F, fa[0], fa[1], fa[2], fa[3], fa[4], ca, W, dm, gdm, gx, vdm, bs, fperm, cd)
     R -= bal[0]
     if viscous:
         for i in range(iw.shape[0]):
             for c in range(6, 9):
                 W[n + 9 * i + c] = R[9 * i + c] * iw[i]
         R2[:] = 0.0
-        assemble(R2, F2, fb[0], fb[1], fb[2], fb[3], fb[4], cb, W, dm, gdm, gx, vdm, bs, fperm)
+        assemble(R2, F2, fb[0], fb[1], fb[2], fb[3], fb[4], cb, W, dm, gdm, gx, vdm, bs, fperm, cd)
         R2 -= bal[1]
         R += R2
     mass_inverse(R, x, out, iw, gam, added, has_a)

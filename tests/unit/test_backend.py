@@ -14,8 +14,12 @@ from fem_mooring.system import CableSystem, Environment
 from tests.helpers import CASES, POLYESTER
 
 TOL = 1e-12
-#: The compiled backend reads DOLFINx 0.5's form data; elsewhere it refuses (tested below).
-compiled_only = pytest.mark.skipif(not compat.LEGACY, reason="compiled backend: DOLFINx 0.5")
+#: The DOLFINx versions whose form data the compiled backend reads; elsewhere it refuses
+#: (tested below).
+COMPILED = compat.LEGACY or compat.VERSION in compat.COMPILED_VERSIONS
+compiled_only = pytest.mark.skipif(
+    not COMPILED, reason="compiled backend: DOLFINx 0.5, 0.9 and 0.11"
+)
 
 
 def _line(terms_, law, elements=3, end=None):
@@ -204,7 +208,7 @@ def test_static_balance_in_both_paths(law):
     assert _rel(a, b) < TOL
 
 
-@pytest.mark.skipif(compat.LEGACY, reason="the refusal on a DOLFINx the backend is not written for")
+@pytest.mark.skipif(COMPILED, reason="the refusal on a DOLFINx the backend is not written for")
 def test_compiled_backend_refuses_this_dolfinx():
     s = CableSystem([_line({"gravity": {}}, make_law("linear", EA=1e6))], degree=2)
     with pytest.raises(SceneError, match="time.backend.*DOLFINx.*dolfinx"):
