@@ -1,9 +1,9 @@
 """Kirchhoff's equations against the paper's Eq. 7 as printed: the envelope side by side.
 
 Reads the envelope runs of both forms (sweep directories ``buoy=D?_period=?`` with a
-``summary.json``), or, for a form measured before, the rows of the envelope table of
-docs/reproduction.md (``| buoy | T_p | η̂_x | η̂_z | θ̂ | φ̂_x | τ̂_B | τ̂_C | ...``), and prints
-a Markdown table of η̂_x, θ̂, τ̂_B and τ̂_C with the relative change.
+``summary.json``), or, for a form measured before, the rows of an envelope table in a
+Markdown file, e.g. docs/data/envelope_paper_form.md
+(``| buoy | T_p | η̂_x | η̂_z | θ̂ | φ̂_x | τ̂_B | τ̂_C | ...``), and prints a Markdown table of η̂_x, θ̂, τ̂_B and τ̂_C with the relative change.
 
 Usage::
 
@@ -11,7 +11,7 @@ Usage::
     python -m verification.reproduction run --studies envelope --out results/paper \\
         --set bodies.0.inertia_form=paper
     python -m verification.forms_table --kirchhoff results/kirchhoff/envelope \\
-        --paper results/paper/envelope          # or --paper-table docs/reproduction.md
+        --paper results/paper/envelope   # or --paper-table docs/data/envelope_paper_form.md
 """
 
 from __future__ import annotations
