@@ -3,7 +3,8 @@
 Reads the envelope runs of both forms (sweep directories ``buoy=D?_period=?`` with a
 ``summary.json``), or, for a form measured before, the rows of an envelope table in a
 Markdown file, e.g. docs/data/envelope_paper_form.md
-(``| buoy | T_p | η̂_x | η̂_z | θ̂ | φ̂_x | τ̂_B | τ̂_C | ...``), and prints a Markdown table of η̂_x, θ̂, τ̂_B and τ̂_C with the relative change.
+(``| buoy | T_p | η̂_x | η̂_z | θ̂ | φ̂_x | τ̂_B | τ̂_C | ...``), and prints a Markdown
+table of η̂_x, θ̂, τ̂_B and τ̂_C with the relative change.
 
 Usage::
 
