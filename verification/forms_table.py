@@ -84,9 +84,12 @@ def main(argv: list[str] | None = None) -> int:
     g = p.add_mutually_exclusive_group(required=True)
     g.add_argument("--paper", type=Path, nargs="+")
     g.add_argument("--paper-table", type=Path)
+    p.add_argument("--buoys", default="D0,D2", help="buoys of the table (default D0,D2)")
+    p.add_argument("--periods", default="2,10", help="T_p range [s] (default 2,10)")
     a = p.parse_args(argv)
+    lo, hi = (float(v) for v in a.periods.split(","))
     paper = from_runs(a.paper) if a.paper else from_table(a.paper_table)
-    print(markdown(paper, from_runs(a.kirchhoff)))
+    print(markdown(paper, from_runs(a.kirchhoff), tuple(a.buoys.split(",")), (lo, hi)))
     return 0
 
 
