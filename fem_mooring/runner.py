@@ -81,6 +81,9 @@ def build_bodies(scene: Scene):
     import buoy
 
     compiled = backend.resolve(scene.time.backend) == "compiled"
+    current = tuple(float(c) for c in scene.environment.current)
+    # the bodies sit in the same fluid as the lines: the scene's uniform current
+    fluid = {"fluid": buoy.UniformCurrent(current)} if any(current) else {}
     out = []
     for i, b in enumerate(scene.bodies):
         try:
@@ -93,6 +96,7 @@ def build_bodies(scene: Scene):
                 gravity=scene.environment.g,
                 inertia_form=b.inertia_form,
                 compiled=compiled,
+                **fluid,
             )
         except ValueError as exc:  # the buoy library names its own parameter
             raise SceneError(f"bodies[{i}]", str(exc)) from None

@@ -234,3 +234,25 @@ def test_coupled_leg_rhs_in_both_paths():
     nc = a.size - 13
     assert np.max(np.abs(a[nc:])) > 0.0
     assert _rel(a[:nc], b[:nc]) < TOL and _rel(a[nc:], b[nc:]) < 1e-12
+
+
+@pytest.mark.parametrize("name", ["dolfinx", "compiled"])
+def test_bodies_see_the_scene_current(name):
+    """A scene's uniform current reaches its bodies as it reaches its lines: the body's
+    fluid velocity is the current, and the body's right-hand side differs from still
+    water's (drag on the relative velocity)."""
+    if name == "compiled" and not (compat.LEGACY or compat.VERSION in compat.COMPILED_VERSIONS):
+        pytest.skip("compiled backend refused on this DOLFINx")
+    from fem_mooring.runner import build_bodies
+    from fem_mooring.scene import load
+
+    sets = [f'time.backend="{name}"']
+    still = build_bodies(load(CASES / "leg_D0_cyclic.toml", sets))[0]
+    flow = [*sets, "environment.current=[0.5,0,0]"]
+    moving = build_bodies(load(CASES / "leg_D0_cyclic.toml", flow))[0]
+    assert tuple(moving.fluid.velocity((0.0, 0.0, -30.0), 1.0)) == (0.5, 0.0, 0.0)
+    U = np.zeros(13)
+    U[2], U[3] = -35.0, 1.0  # at rest, upright (quaternion (1, 0, 0, 0))
+    f = np.zeros((still.n_attachments, 3))
+    a, b = still.rhs(0.0, U, f), moving.rhs(0.0, U, f)
+    assert abs(b[7] - a[7]) > 1e-3  # surge acceleration from the current's drag
