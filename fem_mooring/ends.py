@@ -43,12 +43,30 @@ class Motion:
         self.velocity = velocity
         self.motion = motion
 
+    @property
+    def motion(self) -> MotionFn | None:
+        """The prescribed motion t -> (r_b, v_b), or None (data written by others)."""
+        return self._motion
+
+    @motion.setter
+    def motion(self, value: MotionFn | None) -> None:
+        self._motion = value
+        self._written_at: float | None = None  # the time of the data in the constants
+        self._held = False  # a constant motion, written
+
     def update(self, t: float) -> None:
-        """Write r_b(t), v_b(t) into the constants."""
-        if self.motion is not None:
-            p, v = self.motion(t)
-            self.position.value[:] = p
-            self.velocity.value[:] = v
+        """Write r_b(t), v_b(t) into the constants.  Nothing else writes the constants of
+        an end with a motion, so the data of the last call are kept when ``t`` is its time
+        (the integrator asks for each time more than once), and a constant motion (an
+        anchor, :func:`fixed_motion`) is written once."""
+        m = self._motion
+        if m is None or self._held or t == self._written_at:
+            return
+        p, v = m(t)
+        self.position.value[:] = p
+        self.velocity.value[:] = v
+        self._written_at = t
+        self._held = bool(getattr(m, "constant", False))
 
     def q_flux(self, st, n, lam, tension_vector):
         """Boundary contribution to the strain equation: +v_b n."""
@@ -123,11 +141,23 @@ def circle_motion(
     return Circle(center, amplitude, period, ramp_periods, phase, direction)
 
 
+class _Fixed:
+    """t -> (position, 0): a fixed point; ``constant`` lets :meth:`Motion.update` write it
+    once."""
+
+    constant = True
+
+    def __init__(self, position):
+        self.p = np.asarray(position, dtype=float)
+        self.z = np.zeros(3)
+
+    def __call__(self, t: float) -> tuple[np.ndarray, np.ndarray]:
+        return self.p, self.z
+
+
 def fixed_motion(position) -> MotionFn:
     """A fixed point (anchor)."""
-    p = np.asarray(position, dtype=float)
-    z = np.zeros(3)
-    return lambda t: (p, z)
+    return _Fixed(position)
 
 
 __all__ = ["Force", "Motion", "circle_motion", "fixed_motion"]

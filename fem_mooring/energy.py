@@ -9,7 +9,7 @@ with the Gauss weights w of the nodes, the strain energy W(ε) = Σ_i C_i ε^(i+
 penetration p (lines with ``seabed``).  A moving end feeds the power F·v_b, with F the
 numerical flux at that end (the force on the line).  Tension, gravity and the seabed
 spring conserve E − W_in, W_in = ∫ Σ_ends F·v_b dt (plus the work of the static balance,
-:func:`balance_power`, when the dynamics start from a balanced static state); drag in
+:func:`line_powers`, when the dynamics start from a balanced static state); drag in
 still water, internal damping, seabed damping and friction, and the LLF jumps only
 dissipate it.  The normal added mass adds the non-conservative power ½ v·Ȧ v (Ȧ from the
 turning tangent), which is small.
@@ -74,92 +74,57 @@ def applicable(system) -> str | None:
 
 def line_energy(system, x: np.ndarray, k: int) -> dict[str, float]:
     """Kinetic, strain, gravity and seabed energy [J] of line k, and their total."""
-    X = np.asarray(x)[: system.size].reshape(-1, 9)
-    env = system.env_data
-    line = system.lines[k]
-    spec = line.spec
-    nodes = system.line_nodes[k].ravel()
-    w = system.node_weight[nodes]
-    r, v, q = X[nodes, 0:3], X[nodes, 3:6], X[nodes, 6:9]
-    stretch = np.linalg.norm(q, axis=1)
-    eps = np.maximum(stretch - 1.0, 0.0)
-    kin = 0.5 * spec.gamma0 * np.einsum("ij,ij->i", v, v)
-    ma = system.node_added_mass[nodes]
-    if np.any(ma):
-        t = q / np.maximum(stretch, 1e-300)[:, None]
-        vn = v - np.einsum("ij,ij->i", t, v)[:, None] * t
-        kin = kin + 0.5 * ma * np.einsum("ij,ij->i", vn, vn)
+    return line_energies(system, x)[k]
+
+
+def line_energies(system, x: np.ndarray) -> list[dict[str, float]]:
+    """:func:`line_energy` of every line: the node sums in one compiled call
+    (:meth:`fem_mooring.diagnostics.LineDiagnostics.energies`), the seabed energy here."""
+    xc = np.asarray(x)[: system.size]
     with np.errstate(over="ignore", invalid="ignore"):  # a diverging state: the guard reports it
-        W = sum(ci * eps ** (i + 2) / (i + 2) for i, ci in enumerate(spec.law.coefficients))
-    out = {"kinetic": float(w @ kin), "strain": float(w @ W), "gravity": 0.0, "seabed": 0.0}
-    if "gravity" in spec.terms:
-        wg = spec.gamma0 * env.g * (1.0 - env.rho / spec.density)
-        out["gravity"] = float(w @ (wg * r[:, 2]))
-    if "seabed" in spec.terms:
-        # at the points of the form's volume rule, where the seabed force is evaluated, so
-        # that the rate of this energy is exactly the power of that force
-        M, wq = _volume_rule(tuple(line.ref_nodes), system.qdeg)
-        z = system.line_values(k, x)[..., 2] @ M.T  # (elements, points)
-        p = np.maximum(-env.depth - z, 0.0)
-        kb = spec.terms["seabed"]["stiffness"]
-        out["seabed"] = float(line.h * np.sum(wq * 0.5 * kb * spec.diameter * p * p))
-    out["total"] = out["kinetic"] + out["strain"] + out["gravity"] + out["seabed"]
+        E = system.diagnostics.energies(xc)
+    out = []
+    for k, line in enumerate(system.lines):
+        d = {"kinetic": float(E[k, 0]), "strain": float(E[k, 1]), "gravity": float(E[k, 2])}
+        d["seabed"] = _seabed_energy(system, xc, k) if "seabed" in line.spec.terms else 0.0
+        d["total"] = d["kinetic"] + d["strain"] + d["gravity"] + d["seabed"]
+        out.append(d)
     return out
+
+
+def _seabed_energy(system, x: np.ndarray, k: int) -> float:
+    """½ k_b d Σ p² [J] of line k at the points of the form's volume rule, where the seabed
+    force is evaluated, so that the rate of this energy is exactly the power of that
+    force."""
+    line, spec, env = system.lines[k], system.lines[k].spec, system.env_data
+    M, wq = _volume_rule(tuple(line.ref_nodes), system.qdeg)
+    z = system.line_values(k, x)[..., 2] @ M.T  # (elements, points)
+    p = np.maximum(-env.depth - z, 0.0)
+    kb = spec.terms["seabed"]["stiffness"]
+    return float(line.h * np.sum(wq * 0.5 * kb * spec.diameter * p * p))
 
 
 def energy(system, x: np.ndarray) -> dict[str, float]:
     """Kinetic, strain, gravity and seabed energy [J] of all lines, and their total."""
-    parts = [line_energy(system, x, k) for k in range(len(system.lines))]
+    parts = line_energies(system, x)
     return {key: sum(p[key] for p in parts) for key in parts[0]}
 
 
-def line_end_power(system, x: np.ndarray, k: int) -> float:
-    """Power [W] fed into line k by its ends: Σ F·v_b (F the numerical flux at the end)."""
-    P = 0.0
-    for which, end in enumerate(system.lines[k].ends):
-        if isinstance(end, Motion):
-            vb = np.asarray(end.velocity.value, float)
-            if np.any(vb):
-                P -= float(system.end_force(k, which, x) @ vb)
-        elif isinstance(end, Force):
-            f = np.asarray(end.force.value, float)
-            if np.any(f):
-                P += float(f @ system.end_values(k, which, x)[3:6])
-    return P
-
-
-def balance_power(system, x: np.ndarray, k: int) -> float:
-    """Power [W] of the static balance on line k (:meth:`CableSystem.set_balance`), 0 if
-    none: −Σ_nodes (v·R_s,v + T_e(ε) q/|q|·R_s,q), the rate of work of the constant force
-    and strain-rate densities it subtracts from the residual."""
-    bal = getattr(system, "balance", None)
-    if bal is None:
-        return 0.0
-    nodes = system.line_nodes[k].ravel()
-    R = _balance_rows(system, bal, k)
-    X = np.asarray(x)[: system.size].reshape(-1, 9)[nodes]
-    v, q = X[:, 3:6], X[:, 6:9]
-    stretch = np.linalg.norm(q, axis=1)
-    eps = np.maximum(stretch - 1.0, 0.0)
-    T = np.where(eps > 0.0, system.lines[k].spec.law.elastic(eps), 0.0)
-    tq = (T / np.maximum(stretch, 1e-300))[:, None] * q
-    return -float(np.sum(v * R[:, 3:6]) + np.sum(tq * R[:, 6:9]))
-
-
-def _balance_rows(system, bal, k: int) -> np.ndarray:
-    """The balance's rows of line k's nodes, Σ R_s over its parts, (nodes, 9); computed
-    once per balance (the balance is a new tuple after every ``set_balance``)."""
-    cache = system.__dict__.setdefault("_balance_rows_cache", {})
-    hit = cache.get(k)
-    if hit is None or hit[0] is not bal:
-        hit = (bal, sum(bal).reshape(-1, 9)[system.line_nodes[k].ravel()])
-        cache[k] = hit
-    return hit[1]
+def line_powers(system, x: np.ndarray) -> np.ndarray:
+    """Power [W] fed into every line (array over the lines) at the cable state ``x``: by
+    its ends, Σ F·v_b with F the numerical flux at a motion end (the force on the line;
+    :meth:`CableSystem.trace_force <fem_mooring.system.CableSystem.trace_force>`) and f·v
+    at a force end, plus the power of the static balance (:meth:`CableSystem.set_balance
+    <fem_mooring.system.CableSystem.set_balance>`), −Σ_nodes (v·R_s,v + T(ε) q/|q|·R_s,q),
+    the rate of work of the constant force and strain-rate densities it subtracts from the
+    residual.  The ends' data are read as set.  One compiled call
+    (:class:`fem_mooring.diagnostics.LineDiagnostics`)."""
+    return system.diagnostics.powers(x).copy()
 
 
 def end_power(system, x: np.ndarray) -> float:
-    """Power [W] fed into all lines by their ends."""
-    return sum(line_end_power(system, x, k) for k in range(len(system.lines)))
+    """Power [W] fed into all lines by their ends and the static balance."""
+    return float(np.sum(line_powers(system, x)))
 
 
 class EnergyBalance:
@@ -193,13 +158,19 @@ class EnergyBalance:
         self.names = [ln.spec.name for ln in cab.lines]
         n = len(self.names)
         self.t = t0
+        self._moving = [
+            end
+            for line in cab.lines
+            for end in line.ends
+            if isinstance(end, Motion) and end.motion is not None
+        ]
         self._set_ends(t0, x0)
         xc = np.asarray(x0)[: cab.size]
-        parts = [line_energy(cab, xc, k) for k in range(n)]
+        parts = line_energies(cab, xc)
         self.e0 = np.array([p["total"] for p in parts])
         self.v0 = np.array([p["total"] - p["kinetic"] for p in parts])
         self.floor = max(FLOOR * abs(sum(p["strain"] for p in parts)), 1e-6)
-        self.power = np.array([self._power(xc, k) for k in range(n)])
+        self.power = line_powers(cab, xc)
         self.work = np.zeros(n)
         self.growth = 0.0
         self.worst = self.names[0]
@@ -208,17 +179,11 @@ class EnergyBalance:
         self.work_max = 0.0
         self.last = self.e0.copy()
 
-    def _power(self, xc: np.ndarray, k: int) -> float:
-        """Power [W] fed into line k: its ends and the static balance."""
-        return line_end_power(self.system, xc, k) + balance_power(self.system, xc, k)
-
     def _set_ends(self, t: float, x: np.ndarray) -> None:
         """End data at (t, x): prescribed motions at t, body attachments from x."""
-        for line in self.system.lines:
-            for end in line.ends:
-                if isinstance(end, Motion) and end.motion is not None:
-                    end.update(t)
-        if self.dynamic is not self.system and np.all(np.isfinite(x)):
+        for end in self._moving:
+            end.update(t)
+        if self.dynamic is not self.system and np.isfinite(x).all():
             self.dynamic.set_end_data(x)
 
     def step(self, t: float, x: np.ndarray, check: bool = True) -> float:
@@ -230,12 +195,11 @@ class EnergyBalance:
         s = self.system
         self._set_ends(t, x)
         xc = np.asarray(x)[: s.size]
-        n = len(self.names)
-        p = np.array([self._power(xc, k) for k in range(n)])
+        p = line_powers(s, xc)
         self._integrate(t, p)
         if not check:
             return self.relative_growth
-        parts = [line_energy(s, xc, k) for k in range(n)]
+        parts = line_energies(s, xc)
         tot = np.array([q["total"] for q in parts])
         kin = sum(q["kinetic"] for q in parts)
         self.last = tot
@@ -282,9 +246,9 @@ class EnergyBalance:
 __all__ = [
     "EnergyBalance",
     "applicable",
-    "balance_power",
     "end_power",
     "energy",
-    "line_end_power",
+    "line_powers",
+    "line_energies",
     "line_energy",
 ]

@@ -12,6 +12,8 @@ from dataclasses import dataclass, field
 import numpy as np
 import ufl
 
+from .line_kernels import polynomial, polynomial_slope
+
 
 @dataclass(frozen=True)
 class Law:
@@ -28,19 +30,14 @@ class Law:
     name: str = "polynomial"
 
     def elastic(self, eps):
-        """Elastic tension Σ C_i ε^i [N] (Horner), for UFL or NumPy ``eps``."""
-        acc = 0.0 * eps
-        for c in reversed(self.coefficients):
-            acc = (acc + c) * eps
-        return acc
+        """Elastic tension Σ C_i ε^i [N] (Horner), for UFL or NumPy ``eps``
+        (:func:`fem_mooring.line_kernels.polynomial`)."""
+        return polynomial(self.coefficients, eps)
 
     def tangent(self, eps):
-        """Tangent stiffness dT/dε = Σ i C_i ε^(i-1) [N]."""
-        acc = 0.0 * eps
-        n = len(self.coefficients)
-        for i in range(n, 0, -1):
-            acc = acc * eps + i * self.coefficients[i - 1]
-        return acc
+        """Tangent stiffness dT/dε = Σ i C_i ε^(i-1) [N]
+        (:func:`fem_mooring.line_kernels.polynomial_slope`)."""
+        return polynomial_slope(self.coefficients, eps)
 
     @property
     def reference_stiffness(self) -> float:

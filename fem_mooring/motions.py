@@ -117,6 +117,8 @@ class Circle(PrescribedMotion):
         self.eh = eh / np.linalg.norm(eh)
         self.amplitude, self.period, self.phase = float(amplitude), float(period), float(phase)
         self.omega = 2.0 * np.pi / period
+        self._eh = tuple(float(v) for v in self.eh)
+        self._ref = tuple(float(v) for v in self.reference)
 
     def _unit(self, t):
         ph = self.omega * t + self.phase
@@ -131,11 +133,25 @@ class Circle(PrescribedMotion):
 
     def __call__(self, t):
         # the base class's formula with the factors in this order (a ρ e): the arithmetic
-        # the regression data of the circle scenes were computed with, bit for bit
+        # the regression data of the circle scenes were computed with, bit for bit.  Written
+        # out per component with the same operations as NumPy's element-wise ones (the
+        # trigonometric functions stay NumPy's, which differ from ``math``'s in the last
+        # bit): this runs several times per time step.
         rho, drho = cosine_ramp(t, self.ramp_time)
-        e, de = self._unit(t)
-        a = self.amplitude
-        return self.reference + a * rho * e, a * (drho * e + rho * de)
+        ph = self.omega * t + self.phase
+        c, s = float(np.cos(ph)), float(np.sin(ph))
+        a, om, ar = self.amplitude, self.omega, self.amplitude * rho
+        pos, vel = [], []
+        for i in range(3):
+            eh, ez = self._eh[i], _EZ[i]
+            e = c * eh + s * ez
+            de = om * (-s * eh + c * ez)
+            pos.append(self._ref[i] + ar * e)
+            vel.append(a * (drho * e + rho * de))
+        return np.array(pos), np.array(vel)
+
+
+_EZ = (0.0, 0.0, 1.0)
 
 
 class Sine(PrescribedMotion):

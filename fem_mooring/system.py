@@ -15,7 +15,7 @@ import ufl
 from dolfinx import fem
 from petsc4py import PETSc
 
-from . import compat
+from . import compat, line_kernels
 from .backend import make_rhs, resolve
 from .ends import Force, Motion
 from .errors import NumericalFailure
@@ -47,6 +47,9 @@ class _Consts:
     def __init__(self, domain, **values):
         for k, v in values.items():
             setattr(self, k, compat.constant(domain, v))
+
+
+_ZERO3 = [0.0, 0.0, 0.0]
 
 
 def _vec(u, a):
@@ -450,32 +453,25 @@ class CableSystem:
 
     def trace_force(self, k: int, which: int, val, qd=None, xi=None) -> np.ndarray:
         """:meth:`end_force` from the end trace ``val`` = (r, v, q) and q_t there [N];
-        ``xi``: the end's tension damping (:meth:`end_damping`, computed when None)."""
+        ``xi``: the end's tension damping (:meth:`end_damping`, computed when None)
+        (:func:`fem_mooring.line_kernels.trace_force`)."""
         line = self.lines[k]
-        vx, vy, vz, qx, qy, qz = val[3:9].tolist()
-        stretch = math.sqrt(qx * qx + qy * qy + qz * qz)
-        eps = stretch - 1.0
         law = line.spec.law
-        T = 0.0
-        if eps > 0.0:
-            T = law.elastic(eps)
-            if xi is None:
-                xi = self.end_damping(k, which)
-            if xi and qd is not None:
-                T += xi * (qx * qd[0] + qy * qd[1] + qz * qd[2]) / stretch
-            T = max(T, 0.0)
-        n = -1.0 if which == 0 else 1.0
-        k_t = max(law.tangent(max(eps, 0.0)), law.reference_stiffness)
-        imp = math.sqrt(k_t * line.spec.gamma0)  # λ γ0
-        vb = line.ends[which].velocity.value
-        c = T / stretch * n
-        return np.array(
-            [
-                -(c * qx - imp * (vx - vb[0])),
-                -(c * qy - imp * (vy - vb[1])),
-                -(c * qz - imp * (vz - vb[2])),
-            ]
+        if xi is None:
+            xi = self.end_damping(k, which)
+        out = np.empty(3)
+        line_kernels.trace_force(  # scalar code: Python floats are its fastest input
+            np.asarray(val, float).tolist(),
+            _ZERO3 if qd is None else np.asarray(qd, float).tolist(),
+            float(xi) if qd is not None else 0.0,
+            -1.0 if which == 0 else 1.0,
+            law.coefficients,
+            law.reference_stiffness,
+            line.spec.gamma0,
+            line.ends[which].velocity.value.tolist(),
+            out,
         )
+        return out
 
     def end_damping(self, k: int, which: int) -> float:
         """Damping [N s] of the tension in the end element of line k: ξ, plus ν γ0 of the
@@ -547,16 +543,28 @@ class CableSystem:
         """
         dt = np.inf
         p2 = 2 * self.degree + 1
+        kt = self.diagnostics.maxima(x)[:, 0]
         for k, line in enumerate(self.lines):
             law = line.spec.law
-            kmax = law.max_tangent_np(self.strain(k, x))
-            lam = np.sqrt(kmax / line.spec.gamma0)
+            kmax = max(float(kt[k]), law.reference_stiffness)
+            lam = math.sqrt(kmax / line.spec.gamma0)
             dt = min(dt, cfl * line.h / (lam * p2))
             if law.viscous:
                 dt = min(dt, cfl * line.h**2 * line.spec.gamma0 / (law.damping * p2**2))
             if self.shock is not None and self.shock.line_max[k] > 0.0:
                 dt = min(dt, cfl * line.h**2 / (self.shock.line_max[k] * p2**2))
         return float(dt)
+
+    @property
+    def diagnostics(self):
+        """The compiled per-step reductions over the nodes
+        (:class:`fem_mooring.diagnostics.LineDiagnostics`), built on first use."""
+        d = self.__dict__.get("_diagnostics")
+        if d is None:
+            from .diagnostics import LineDiagnostics
+
+            d = self._diagnostics = LineDiagnostics(self)
+        return d
 
     def source_eigenvalues(self, x: np.ndarray | None = None) -> np.ndarray:
         """Stiffest eigenvalues [1/s] of the distributed forces, linearised at ``x``.
@@ -569,25 +577,41 @@ class CableSystem:
         region (:func:`fem_mooring.stability.stable_step`).
         """
         eig: list[complex] = []
-        flow = float(np.linalg.norm(self.fluid.current) + np.linalg.norm(self.fluid.oscillation))
-        for k, line in enumerate(self.lines):
+        cur, osc = self.fluid.current, self.fluid.oscillation
+        flow = math.hypot(*cur) + math.hypot(*osc)
+        maxima = self.diagnostics.maxima(x)
+        for k, (pair, fric, drag) in enumerate(self._source_constants()):
+            if pair is not None:
+                eig += pair
+                eig.append(-fric * max(float(maxima[k, 2]), 0.0))
+            if drag is not None:
+                eig.append(-drag * (float(maxima[k, 1]) + flow))
+        eig = np.asarray(eig, dtype=complex)
+        return eig[np.abs(eig) > 0.0]
+
+    def _source_constants(self) -> list[tuple]:
+        """Per line, the state-independent factors of :meth:`source_eigenvalues`: the
+        seabed pair (or None), the friction rate per metre of penetration [1/(m s)] and
+        the drag rate per m/s of speed [1/m] (or None); computed once."""
+        hit = self.__dict__.get("_source_consts")
+        if hit is not None:
+            return hit
+        out = []
+        for line in self.lines:
             spec, g0, d = line.spec, line.spec.gamma0, line.spec.diameter
-            vals = self.line_values(k, x)
+            pair, fric, drag = None, 0.0, None
             bed = spec.terms.get("seabed")
             if bed is not None:
                 sig, om2 = bed["damping"] * d / g0, bed["stiffness"] * d / g0
                 root = np.sqrt(complex(sig * sig / 4.0 - om2))
-                eig += [-sig / 2.0 + root, -sig / 2.0 - root]
-                pen = max(float(np.max(-self.env_data.depth - vals[..., 2])), 0.0)
-                mu = bed["friction"] * bed["stiffness"] * d * pen / (bed["velocity_scale"] * g0)
-                eig.append(-mu)
-            drag = spec.terms.get("drag")
-            if drag is not None:
-                speed = float(np.max(np.linalg.norm(vals[..., 3:6], axis=-1))) + flow
-                cmax = max(drag["cdn"], math.pi * drag["cdt"])
-                eig.append(-self.env_data.rho * d * cmax * speed / g0)
-        eig = np.asarray(eig, dtype=complex)
-        return eig[np.abs(eig) > 0.0]
+                pair = [-sig / 2.0 + root, -sig / 2.0 - root]
+                fric = bed["friction"] * bed["stiffness"] * d / (bed["velocity_scale"] * g0)
+            p = spec.terms.get("drag")
+            if p is not None:
+                drag = self.env_data.rho * d * max(p["cdn"], math.pi * p["cdt"]) / g0
+            out.append((pair, fric, drag))
+        self._source_consts = out
+        return out
 
     def locate_node(self, node: int) -> tuple[int, int]:
         """(line, element) of a node index."""

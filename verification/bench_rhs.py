@@ -8,7 +8,9 @@ static balance of each system) and the DOLFINx state is the start of both; then,
 * ``rhs``: the whole right-hand side the TS calls (coupled lines and bodies for the leg)
   at the static state, ``--calls`` calls per round;
 * ``step``: the integrator (the scene's TS type, CFL control and guards) from the static
-  state over ``--window`` seconds of simulated time, steps counted.
+  state over ``--window`` seconds of simulated time, steps counted;
+* ``guard``: the part of ``step`` spent in the guards (:func:`time_steps`), per step,
+  and its share of the step's CPU time.
 
 Wall time (``perf_counter``) and CPU time (``process_time``) are both recorded; the
 table shows medians over ``--rounds`` rounds and the ratio of the medians.  The largest
@@ -77,15 +79,42 @@ def time_rhs(prep, x0, calls: int) -> tuple[float, float]:
     return w / calls, c / calls
 
 
-def time_steps(prep, x0, window: float) -> tuple[float, float, int]:
-    """(wall, CPU) per step [s] and steps over ``window`` seconds from ``x0``."""
+class _Timed:
+    """A callable that adds the wall and CPU time of every call of ``func`` to ``acc``."""
+
+    def __init__(self, func, acc: list):
+        self.func, self.acc = func, acc
+
+    def __call__(self, *args):
+        t0 = _clock()
+        try:
+            return self.func(*args)
+        finally:
+            w, c = _since(t0)
+            self.acc[0] += w
+            self.acc[1] += c
+
+
+def time_steps(prep, x0, window: float) -> tuple[float, float, int, float, float]:
+    """(wall, CPU) per step [s], steps, and (wall, CPU) per step [s] of the guards over
+    ``window`` seconds from ``x0``.  The guards are the step control's limits
+    (``StepGuard.cfl_step`` or ``check_fixed``, once before every step) and the checks
+    after it (the energy balance and the front check, ``Integrator._guards``)."""
     integ = prep.integ
     integ.step_count = integ.rhs_calls = 0
-    t0 = _clock()
-    integ.run(x0, 0.0, [window])
-    w, c = _since(t0)
+    acc = [0.0, 0.0]
+    g = integ.guard
+    for obj, name in ((g, "cfl_step"), (g, "check_fixed"), (integ, "_guards")):
+        setattr(obj, name, _Timed(getattr(obj, name), acc))
+    try:
+        t0 = _clock()
+        integ.run(x0, 0.0, [window])
+        w, c = _since(t0)
+    finally:
+        for obj, name in ((g, "cfl_step"), (g, "check_fixed"), (integ, "_guards")):
+            del obj.__dict__[name]
     n = max(integ.step_count, 1)
-    return w / n, c / n, integ.step_count
+    return w / n, c / n, integ.step_count, acc[0] / n, acc[1] / n
 
 
 def rhs_difference(preps, x0) -> float:
@@ -108,15 +137,18 @@ def bench_scene(path: Path, rounds: int, calls: int, window: float, log=print) -
     rec = {"scene": path.name, "dofs": int(preps["dolfinx"].dynamic.size), "window_s": window}
     rec["first_call_s"] = {b: first_call(preps[b], x0) for b in BACKENDS}
     rec["rhs_max_rel_diff"] = rhs_difference(preps, x0)
-    raw = {b: {"rhs_wall": [], "rhs_cpu": [], "step_wall": [], "step_cpu": []} for b in BACKENDS}
+    keys = ("rhs_wall", "rhs_cpu", "step_wall", "step_cpu", "guard_wall", "guard_cpu")
+    raw = {b: {k: [] for k in keys} for b in BACKENDS}
     for r in range(rounds):
         for b in BACKENDS if r % 2 == 0 else BACKENDS[::-1]:
             w, c = time_rhs(preps[b], x0, calls)
             raw[b]["rhs_wall"].append(w)
             raw[b]["rhs_cpu"].append(c)
-            w, c, steps = time_steps(preps[b], x0, window)
+            w, c, steps, gw, gc = time_steps(preps[b], x0, window)
             raw[b]["step_wall"].append(w)
             raw[b]["step_cpu"].append(c)
+            raw[b]["guard_wall"].append(gw)
+            raw[b]["guard_cpu"].append(gc)
             raw[b]["steps"] = steps
         log(f"  {path.name}: round {r + 1}/{rounds}")
     rec["raw"] = raw
@@ -136,7 +168,11 @@ def format_table(records: list[dict]) -> str:
     ]
     for r in records:
         m = r["median_us"]
-        for q, label in (("rhs", "right-hand side"), ("step", "explicit step")):
+        for q, label in (
+            ("rhs", "right-hand side"),
+            ("step", "explicit step"),
+            ("guard", "guards per step"),
+        ):
             d, c = m["dolfinx"], m["compiled"]
             rw = d[f"{q}_wall"] / c[f"{q}_wall"]
             rc = d[f"{q}_cpu"] / c[f"{q}_cpu"]
@@ -146,12 +182,19 @@ def format_table(records: list[dict]) -> str:
                 f"{rw:.1f}× | {rc:.1f}× |"
             )
     notes = [
-        f"- {r['scene']}: RHS max relative difference {r['rhs_max_rel_diff']:.1e}; "
+        f"- {r['scene']}: guards {_share(r, 'dolfinx')} (dolfinx), "
+        f"{_share(r, 'compiled')} (compiled) of the CPU time of a step; "
+        f"RHS max relative difference {r['rhs_max_rel_diff']:.1e}; "
         f"compiled first call {r['first_call_s']['compiled']:.2f} s; "
         f"{r['steps']['dolfinx']} steps per window of {r['window_s']} s"
         for r in records
     ]
     return "\n".join(rows + [""] + notes)
+
+
+def _share(rec: dict, backend: str) -> str:
+    m = rec["median_us"][backend]
+    return f"{100.0 * m['guard_cpu'] / m['step_cpu']:.1f} %"
 
 
 def main(argv: list[str] | None = None) -> int:

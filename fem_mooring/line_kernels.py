@@ -1,0 +1,211 @@
+"""The lines' per-step diagnostics, written once (the tension law, the end force, the
+maxima of the step control and the powers of the energy balance).
+
+Every function here works on floats, on NumPy arrays indexed ``a[i]`` / ``a[i, j]`` and
+(the two polynomials) on UFL expressions, in the subset of Python that numba compiles.
+The plain callers (:class:`fem_mooring.laws.Law`, :meth:`CableSystem.trace_force
+<fem_mooring.system.CableSystem.trace_force>`) call them directly;
+:mod:`fem_mooring.diagnostics` runs the loops over all nodes compiled by numba when it is
+installed, and as the same plain functions otherwise. All of them live in this one file,
+whose time stamp numba's on-disk cache checks.
+
+Layouts (built by :class:`fem_mooring.diagnostics.LineDiagnostics`):
+
+* ``X``: the nodal state, shape (nodes, 9), rows (r, v, q); ``Xd`` its time derivative.
+* ``nodes``, ``start``: the nodes of line k are ``nodes[start[k]:start[k + 1]]``.
+* ``coef``, ``ncoef``: the law of line k is Σ_i coef[k, i] ε^(i+1), i < ncoef[k] [N].
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from typing import Any
+
+#: A float, a NumPy array or a UFL expression.
+Scalar = Any
+
+KERNELS: list[Callable] = []
+
+#: End kinds of :func:`end_powers`.
+FREE, MOTION, FORCE = 0, 1, 2
+
+
+def kernel(func: Callable) -> Callable:
+    """Register ``func`` as a kernel (compiled callers get its compiled form)."""
+    KERNELS.append(func)
+    return func
+
+
+@kernel
+def polynomial(c, eps: Scalar) -> Scalar:
+    """Σ_i c[i] ε^(i+1) (Horner) [N]: the elastic tension of paper Eq. 1."""
+    acc = 0.0 * eps
+    for i in range(len(c) - 1, -1, -1):
+        acc = (acc + c[i]) * eps
+    return acc
+
+
+@kernel
+def polynomial_slope(c, eps: Scalar) -> Scalar:
+    """d/dε Σ_i c[i] ε^(i+1) = Σ_i (i + 1) c[i] ε^i [N]: the tangent stiffness."""
+    acc = 0.0 * eps
+    for i in range(len(c), 0, -1):
+        acc = acc * eps + i * c[i - 1]
+    return acc
+
+
+@kernel
+def polynomial_energy(c, eps: float) -> float:
+    """∫_0^ε Σ_i c[i] e^(i+1) de = Σ_i c[i] ε^(i+2)/(i + 2) [N]: the strain energy per
+    unit length of the elastic tension (Horner)."""
+    acc = 0.0
+    for i in range(len(c) - 1, -1, -1):
+        acc = (acc + c[i] / (i + 2)) * eps
+    return acc * eps
+
+
+@kernel
+def line_energies(X, nodes, start, weight, gamma0, added_mass, coef, ncoef, wg, out) -> None:
+    """Per line k into ``out[k]``: the kinetic energy Σ w (½ γ0 |v|² + ½ m_a |v_n|²), the
+    strain energy Σ w W(max(ε, 0)) and the gravity energy Σ w w_g r_z [J], with the node
+    weights ``weight``, the nodal added mass per length ``added_mass``, v_n the part of v
+    normal to q, and ``wg[k]`` the net weight per length of line k [N/m] (0: no gravity)
+    (:func:`fem_mooring.energy.line_energy`)."""
+    for k in range(len(start) - 1):
+        c = coef[k, : ncoef[k]]
+        kin, strain, grav = 0.0, 0.0, 0.0
+        for j in range(start[k], start[k + 1]):
+            m = nodes[j]
+            vx, vy, vz = X[m, 3], X[m, 4], X[m, 5]
+            qx, qy, qz = X[m, 6], X[m, 7], X[m, 8]
+            stretch = math.sqrt(qx * qx + qy * qy + qz * qz)
+            e = 0.5 * gamma0[k] * (vx * vx + vy * vy + vz * vz)
+            ma = added_mass[m]
+            if ma != 0.0:
+                s = max(stretch, 1e-300)
+                tx, ty, tz = qx / s, qy / s, qz / s
+                vt = tx * vx + ty * vy + tz * vz
+                nx, ny, nz = vx - vt * tx, vy - vt * ty, vz - vt * tz
+                e += 0.5 * ma * (nx * nx + ny * ny + nz * nz)
+            w = weight[m]
+            kin += w * e
+            strain += w * polynomial_energy(c, max(stretch - 1.0, 0.0))
+            grav += w * wg[k] * X[m, 2]
+        out[k, 0], out[k, 1], out[k, 2] = kin, strain, grav
+
+
+@kernel
+def trace_force(val, qd, xi: float, n: float, c, kref: float, gamma0: float, vb, out) -> None:
+    """Force [N] a line exerts on the holder of a motion end, from its trace, into ``out``.
+
+    Minus the momentum flux T q/|q| n − λ γ0 (v − v_b) of the end (``ends.Motion``): ``val``
+    the trace (r, v, q), ``qd`` the trace of q_t (read when ``xi`` ≠ 0), ``xi`` the
+    tension damping [N s], ``n`` the outward normal (−1 at s = 0, +1 at s = L), ``c`` the
+    law, ``kref`` its stiffness at ε = 0⁺ (the floor of the flux's wave speed λ), ``vb``
+    the end velocity [m/s].
+    """
+    vx, vy, vz = val[3], val[4], val[5]
+    qx, qy, qz = val[6], val[7], val[8]
+    stretch = math.sqrt(qx * qx + qy * qy + qz * qz)
+    eps = stretch - 1.0
+    T = 0.0
+    if eps > 0.0:
+        T = polynomial(c, eps)
+        if xi != 0.0:
+            T += xi * (qx * qd[0] + qy * qd[1] + qz * qd[2]) / stretch
+        T = max(T, 0.0)
+    k_t = max(polynomial_slope(c, max(eps, 0.0)), kref)
+    imp = math.sqrt(k_t * gamma0)  # λ γ0
+    cc = T / stretch * n
+    out[0] = -(cc * qx - imp * (vx - vb[0]))
+    out[1] = -(cc * qy - imp * (vy - vb[1]))
+    out[2] = -(cc * qz - imp * (vz - vb[2]))
+
+
+@kernel
+def line_maxima(X, nodes, start, coef, ncoef, depth: float, out) -> None:
+    """Per line k into ``out[k]``: the largest tangent stiffness dT/dε at max(ε, 0) over
+    its nodes (0 when none) [N], the largest speed |v| [m/s] and the largest seabed
+    penetration −depth − z [m] (negative: clear of the bed)."""
+    for k in range(len(start) - 1):
+        c = coef[k, : ncoef[k]]
+        kmax, speed, pen = 0.0, 0.0, -math.inf
+        for j in range(start[k], start[k + 1]):
+            m = nodes[j]
+            qx, qy, qz = X[m, 6], X[m, 7], X[m, 8]
+            eps = math.sqrt(qx * qx + qy * qy + qz * qz) - 1.0
+            kmax = max(kmax, polynomial_slope(c, max(eps, 0.0)))
+            vx, vy, vz = X[m, 3], X[m, 4], X[m, 5]
+            speed = max(speed, math.sqrt(vx * vx + vy * vy + vz * vz))
+            pen = max(pen, -depth - X[m, 2])
+        out[k, 0], out[k, 1], out[k, 2] = kmax, speed, pen
+
+
+@kernel
+def balance_powers(X, Rs, nodes, start, coef, ncoef, out) -> None:
+    """Power [W] of the static balance on every line into ``out[k]``:
+    −Σ_nodes (v·R_s,v + T(ε) q/|q|·R_s,q) (:func:`fem_mooring.energy.balance_power`);
+    ``Rs`` the balance's nodal rows (nodes, 9)."""
+    for k in range(len(start) - 1):
+        c = coef[k, : ncoef[k]]
+        acc = 0.0
+        for j in range(start[k], start[k + 1]):
+            m = nodes[j]
+            qx, qy, qz = X[m, 6], X[m, 7], X[m, 8]
+            stretch = math.sqrt(qx * qx + qy * qy + qz * qz)
+            eps = stretch - 1.0
+            acc += X[m, 3] * Rs[m, 3] + X[m, 4] * Rs[m, 4] + X[m, 5] * Rs[m, 5]
+            if eps > 0.0:
+                t = polynomial(c, eps) / max(stretch, 1e-300)
+                acc += t * (qx * Rs[m, 6] + qy * Rs[m, 7] + qz * Rs[m, 8])
+        out[k] = -acc
+
+
+@kernel
+def end_powers(X, Xd, cells, weights, line, kind, normal, vec, xi, coef, ncoef, kref, gamma0, out):
+    """Power [W] fed into every line by its ends, accumulated into ``out[line]``.
+
+    End e is the trace Σ_i weights[e, i] X[cells[e, i]] of line ``line[e]``; ``kind[e]``:
+    :data:`MOTION` (``vec[e]`` its velocity v_b: power −F·v_b with F :func:`trace_force`),
+    :data:`FORCE` (``vec[e]`` the applied force f: power f·v) or :data:`FREE` (none); an
+    end with ``vec[e]`` = 0 feeds no power.
+    """
+    val = X[0].copy()
+    qd = X[0, 6:9].copy()
+    f = X[0, 0:3].copy()
+    for e in range(cells.shape[0]):
+        b = vec[e]
+        if kind[e] == FREE or (b[0] == 0.0 and b[1] == 0.0 and b[2] == 0.0):
+            continue
+        val[:] = 0.0
+        qd[:] = 0.0
+        for i in range(cells.shape[1]):
+            w, m = weights[e, i], cells[e, i]
+            for a in range(9):
+                val[a] += w * X[m, a]
+            for a in range(3):
+                qd[a] += w * Xd[m, 6 + a]
+        k = line[e]
+        if kind[e] == MOTION:
+            trace_force(val, qd, xi[e], normal[e], coef[k, : ncoef[k]], kref[k], gamma0[k], b, f)
+            out[k] -= f[0] * b[0] + f[1] * b[1] + f[2] * b[2]
+        else:
+            out[k] += b[0] * val[3] + b[1] * val[4] + b[2] * val[5]
+
+
+__all__ = [
+    "FORCE",
+    "FREE",
+    "KERNELS",
+    "MOTION",
+    "balance_powers",
+    "end_powers",
+    "kernel",
+    "line_energies",
+    "line_maxima",
+    "polynomial",
+    "polynomial_energy",
+    "polynomial_slope",
+    "trace_force",
+]

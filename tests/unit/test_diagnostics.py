@@ -1,0 +1,223 @@
+"""The per-step reductions of the step control and the energy guard
+(:mod:`fem_mooring.diagnostics`): compiled and plain kernels equal, and both equal to the
+formulas they implement written out here with NumPy."""
+
+from dataclasses import dataclass
+
+import numpy as np
+import pytest
+
+from fem_mooring.diagnostics import LineDiagnostics
+from fem_mooring.laws import Law, make_law
+from fem_mooring.line import EndSpec, LineSpec
+from fem_mooring.system import CableSystem, Environment
+from tests.helpers import POLYESTER
+
+TOL = 1e-12
+DEPTH = 20.0
+SEABED = {"stiffness": 3e6, "damping": 3e5, "friction": 0.5, "velocity_scale": 0.01}
+
+
+def _moving(t):
+    return np.array([40.0 + 0.1 * t, 0.0, -5.0]), np.array([0.4, -0.2, 0.3])
+
+
+def _system(law2=None):
+    """Two lines: a grounded one with a prescribed moving end and a visco-elastic one
+    pulled by a force end; every branch of the kernels is taken."""
+    law1 = make_law("polynomial", coefficients=POLYESTER)
+    law2 = law2 or make_law("polynomial", coefficients=POLYESTER[:3], damping=2.38e3)
+    a = LineSpec(
+        "grounded",
+        45.0,
+        3,
+        law1,
+        4.9,
+        0.08,
+        1362.0,
+        {"gravity": {}, "seabed": SEABED, "drag": {"cdn": 1.0, "cdt": 0.1}},
+        EndSpec("fixed", np.array([0.0, 0.0, -DEPTH])),
+        EndSpec("motion", np.array([40.0, 0.0, -5.0]), motion=_moving),
+    )
+    b = LineSpec(
+        "pulled",
+        30.0,
+        2,
+        law2,
+        4.9,
+        0.08,
+        1362.0,
+        {"drag": {"cdn": 1.2, "cdt": 0.2}},
+        EndSpec("fixed", np.array([0.0, 5.0, -DEPTH])),
+        EndSpec("force", force=np.array([3e4, 0.0, 1e4])),
+    )
+    return CableSystem([a, b], degree=3, env=Environment(depth=DEPTH))
+
+
+def _state(s, seed=0):
+    """Random taut and slack nodes, some below the seabed, moving."""
+    rng = np.random.default_rng(seed)
+    X = np.zeros((s.n_nodes, 9))
+    X[:, 0] = rng.uniform(0.0, 40.0, s.n_nodes)
+    X[:, 2] = -DEPTH + rng.uniform(-0.5, 4.0, s.n_nodes)
+    X[:, 3:6] = rng.standard_normal((s.n_nodes, 3))
+    X[:, 6:9] = rng.standard_normal((s.n_nodes, 3)) * 0.004
+    X[:, 6] += rng.uniform(0.995, 1.012, s.n_nodes)
+    X[s.line_nodes[0][1, 2], 2] = -DEPTH - 0.3  # in the bed
+    return X.ravel()
+
+
+def _oracle_maxima(s, x):
+    out = []
+    X = x.reshape(-1, 9)
+    for k, line in enumerate(s.lines):
+        V = X[s.line_nodes[k].ravel()]
+        eps = np.linalg.norm(V[:, 6:9], axis=1) - 1.0
+        law = line.spec.law
+        kt = np.array([law.tangent(max(e, 0.0)) for e in eps])
+        out.append(
+            [max(kt.max(), 0.0), np.linalg.norm(V[:, 3:6], axis=1).max(), (-DEPTH - V[:, 2]).max()]
+        )
+    return np.array(out)
+
+
+def _oracle_powers(s, x, qdot):
+    """Σ F·v_b at the motion ends (F = −(T q/|q| n − λ γ0 (v − v_b)), λ γ0 = (k_t γ0)^½),
+    f·v at force ends, and −Σ (v·R_v + T q/|q|·R_q) of the balance, per line."""
+    X = x.reshape(-1, 9)
+    Xd = qdot.reshape(-1, 9)
+    out = np.zeros(len(s.lines))
+    for k, line in enumerate(s.lines):
+        law, g0 = line.spec.law, line.spec.gamma0
+        for which, n in ((0, -1.0), (1, 1.0)):
+            end = line.ends[which]
+            cell = s.line_nodes[k][0 if which == 0 else -1]
+            w = line.end_weights[which]
+            val, qd = w @ X[cell], w @ Xd[cell, 6:9]
+            v, q = val[3:6], val[6:9]
+            if line.spec.terms.get("seabed") is None and hasattr(end, "force"):
+                out[k] += np.dot(end.force.value, v)
+                continue
+            vb = np.asarray(end.velocity.value)
+            stretch = np.linalg.norm(q)
+            eps = stretch - 1.0
+            T = 0.0
+            if eps > 0:
+                T = max(law.elastic(eps) + law.damping * np.dot(q, qd) / stretch, 0.0)
+            lam_g0 = np.sqrt(max(law.tangent(max(eps, 0.0)), law.coefficients[0]) * g0)
+            F = -(T * q / stretch * n - lam_g0 * (v - vb))
+            out[k] -= np.dot(F, vb)
+        if s.balance is not None:
+            nodes = s.line_nodes[k].ravel()
+            R = sum(s.balance).reshape(-1, 9)[nodes]
+            V = X[nodes]
+            stretch = np.linalg.norm(V[:, 6:9], axis=1)
+            T = np.where(stretch > 1.0, law.elastic(stretch - 1.0), 0.0)
+            out[k] -= np.sum(V[:, 3:6] * R[:, 3:6]) + np.sum(
+                (T / stretch)[:, None] * V[:, 6:9] * R[:, 6:9]
+            )
+    return out
+
+
+def _rel(a, b):
+    return np.max(np.abs(a - b)) / np.max(np.abs(b))
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_maxima_compiled_plain_and_formula_agree(seed):
+    s = _system()
+    x = _state(s, seed)
+    ref = _oracle_maxima(s, x)
+    comp = s.diagnostics.maxima(x).copy()
+    plain = LineDiagnostics(s, plain=True).maxima(x).copy()
+    assert s.diagnostics.compiled
+    assert ref[0, 2] > 0.0 and ref[1, 0] > 0.0  # a node in the bed, a taut node
+    assert _rel(comp, ref) < TOL
+    assert _rel(plain, ref) < TOL
+
+
+@pytest.mark.parametrize("balanced", [False, True])
+def test_powers_compiled_plain_and_formula_agree(balanced):
+    s = _system()
+    x = _state(s, 3)
+    s.update_time(0.7)
+    if balanced:
+        s.set_balance(_state(s, 4))
+        s.update_time(0.7)
+    s.udot.x.array[:] = np.random.default_rng(5).standard_normal(s.size) * 1e-3
+    ref = _oracle_powers(s, x, s.udot.x.array)
+    comp = s.diagnostics.powers(x).copy()
+    plain = LineDiagnostics(s, plain=True).powers(x).copy()
+    assert np.all(np.abs(ref) > 0.0)
+    assert _rel(comp, ref) < 1e-11
+    assert _rel(plain, ref) < 1e-11
+
+
+def test_step_control_reads_the_maxima():
+    """stable_dt and the drag/friction eigenvalues from the maxima, as documented."""
+    s = _system()
+    x = _state(s, 6)
+    ref = _oracle_maxima(s, x)
+    p2 = 2 * s.degree + 1
+    dt = min(
+        0.5 * ln.h / (np.sqrt(max(ref[k, 0], ln.spec.law.coefficients[0]) / 4.9) * p2)
+        for k, ln in enumerate(s.lines)
+    )
+    law2 = s.lines[1].spec.law
+    dt = min(dt, 0.5 * s.lines[1].h ** 2 * 4.9 / (law2.damping * p2**2))
+    assert s.stable_dt(0.5, x) == pytest.approx(dt, rel=1e-13)
+    eig = s.source_eigenvalues(x)
+    drag0 = -1025.0 * 0.08 * max(1.0, np.pi * 0.1) * ref[0, 1] / 4.9
+    fric = -0.5 * 3e6 * 0.08 * ref[0, 2] / (0.01 * 4.9)
+    assert np.min(np.abs(eig - drag0)) < 1e-12 * abs(drag0)
+    assert np.min(np.abs(eig - fric)) < 1e-12 * abs(fric)
+
+
+def test_a_law_that_overrides_the_polynomial_is_refused():
+    @dataclass(frozen=True)
+    class Bilinear(Law):
+        def elastic(self, eps):
+            return 2.0 * super().elastic(eps)
+
+    s = _system(Bilinear((1e6,)))
+    with pytest.raises(TypeError, match="overrides its tension"):
+        LineDiagnostics(s)
+
+
+def _oracle_energies(s, x):
+    X = x.reshape(-1, 9)
+    out = []
+    for k, line in enumerate(s.lines):
+        spec = line.spec
+        nodes = s.line_nodes[k].ravel()
+        w = s.node_weight[nodes]
+        v, q = X[nodes, 3:6], X[nodes, 6:9]
+        stretch = np.linalg.norm(q, axis=1)
+        eps = np.maximum(stretch - 1.0, 0.0)
+        kin = 0.5 * spec.gamma0 * np.sum(v * v, axis=1)
+        ma = s.node_added_mass[nodes]
+        t = q / stretch[:, None]
+        vn = v - np.sum(t * v, axis=1)[:, None] * t
+        kin = kin + 0.5 * ma * np.sum(vn * vn, axis=1)
+        W = sum(c * eps ** (i + 2) / (i + 2) for i, c in enumerate(spec.law.coefficients))
+        wg = spec.gamma0 * 9.81 * (1.0 - 1025.0 / spec.density) if "gravity" in spec.terms else 0
+        out.append([w @ kin, w @ W, w @ (wg * X[nodes, 2])])
+    return np.array(out)
+
+
+def test_energies_compiled_plain_and_formula_agree():
+    from fem_mooring.line import LineSpec as LS
+
+    s = _system()
+    # the same lines with added mass (the normal-velocity part of the kinetic energy)
+    specs = [LS(**{**ln.spec.__dict__}) for ln in s.lines]
+    for sp in specs:
+        sp.terms = {**sp.terms, "added_mass": {"cmn": 1.0}}
+    s = CableSystem(specs, degree=3, env=Environment(depth=DEPTH))
+    x = _state(s, 7)
+    ref = _oracle_energies(s, x)
+    comp = s.diagnostics.energies(x).copy()
+    plain = LineDiagnostics(s, plain=True).energies(x).copy()
+    assert np.all(np.abs(ref[:, :2]) > 0.0) and ref[0, 2] != 0.0 and ref[1, 2] == 0.0
+    np.testing.assert_allclose(comp, ref, rtol=1e-12)
+    np.testing.assert_allclose(plain, ref, rtol=1e-12)
