@@ -195,10 +195,9 @@ class CoupledSystem:
         P.zeroEntries()
         self.set_end_data(x)
         self.cable.ijacobian(t, x[:nc], xdot[:nc], a, self._Jc)
-        ia, ja, va = self._Jc.getValuesCSR()
-        for r in range(nc):
-            cols = ja[ia[r] : ia[r + 1]]
-            P.setValues([r], cols, va[ia[r] : ia[r + 1]], addv=PETSc.InsertMode.INSERT_VALUES)
+        ia, ja, va = self._Jc.getValuesCSR()  # the cable rows in one call (no body rows)
+        ia = np.concatenate([ia, np.full(self.size - nc, ia[-1], dtype=ia.dtype)])
+        P.setValuesCSR(ia, ja, va, addv=PETSc.InsertMode.INSERT_VALUES)
         f0 = np.empty(self.size)
         self.ifunction(t, x, xdot, f0)
         xp, xdp, fp = x.copy(), xdot.copy(), np.empty(self.size)
