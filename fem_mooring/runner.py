@@ -35,7 +35,7 @@ def build_system(scene: Scene) -> CableSystem:
         fluid=scene.fluid(),
         quadrature_degree=scene.quadrature_degree,
         viscosity=scene.viscosity,
-        backend=backend.resolve(scene.time.backend),
+        backend=scene.time.backend,
     )
 
 
@@ -75,15 +75,19 @@ def static_components(vectors, names=("start", "end")) -> dict:
     return out
 
 
-def build_bodies(scene: Scene):
+def build_bodies(scene: Scene, compiled: bool | None = None):
     """RigidBody objects of the scene's bodies (``buoy`` library); on the ``compiled``
-    backend their right-hand sides are the numba-compiled ``buoy.kernels``."""
+    backend (``compiled``: the system's backend; None: the scene's) their right-hand sides
+    are the numba-compiled ``buoy.kernels`` where these cover the body's fluid."""
     import buoy
 
-    compiled = backend.resolve(scene.time.backend) == "compiled"
+    if compiled is None:
+        compiled = backend.resolve(scene.time.backend) == "compiled"
     current = tuple(float(c) for c in scene.environment.current)
     # the bodies sit in the same fluid as the lines: the scene's uniform current
     fluid = {"fluid": buoy.UniformCurrent(current)} if any(current) else {}
+    if scene.time.backend is None and "fluid" in fluid:  # the default: where it can run
+        compiled = compiled and type(fluid["fluid"]) in buoy.body.COMPILED_FLUIDS
     out = []
     for i, b in enumerate(scene.bodies):
         try:
@@ -169,7 +173,9 @@ def prepare(scene: Scene) -> Prepared:
         from .coupling import Attachment, CoupledSystem
 
         dynamic = CoupledSystem(
-            system, build_bodies(scene), [Attachment(*a) for a in scene.attachments]
+            system,
+            build_bodies(scene, system.backend == "compiled"),
+            [Attachment(*a) for a in scene.attachments],
         )
     ts = scene.time
     integ = Integrator(
@@ -272,7 +278,10 @@ def run_scene(
     t_start = time.perf_counter()
     prep = prepare(scene)
     system, dynamic, integ = prep.system, prep.dynamic, prep.integ
-    log(f"{scene.name}: {len(system.lines)} line(s), P = {system.degree}, {system.size} dofs")
+    log(
+        f"{scene.name}: {len(system.lines)} line(s), P = {system.degree}, {system.size} dofs, "
+        f"backend {system.backend}" + (f" ({system.backend_note})" if system.backend_note else "")
+    )
     rec = Recorder(dynamic)
     ck = None
     if restart is not None:
@@ -296,6 +305,7 @@ def run_scene(
             "dofs": system.size,
             "degree": system.degree,
             "ts_type": integ.ts_type,
+            "backend": system.backend,
             "wall_time_s": wall(),
             "restarted_at": ck.time if ck else None,
             "scene_hash": digest,

@@ -114,7 +114,8 @@ class CableSystem:
             and the nodal energy balance each other exactly (``docs/stability.md`` §3).
         backend: how the explicit right-hand side is evaluated (:mod:`fem_mooring.backend`):
             ``"dolfinx"`` (DOLFINx's assembler) or ``"compiled"`` (the same FFCx kernels
-            in compiled loops); None: :data:`fem_mooring.backend.DEFAULT`.
+            in compiled loops); None: :data:`fem_mooring.backend.DEFAULT` where it can
+            run, else ``"dolfinx"`` (the reason in ``backend_note``).
     """
 
     def __init__(
@@ -153,8 +154,10 @@ class CableSystem:
         self._check_assembly()
         if self.shock is not None:
             self.shock.setup()
-        self.backend = resolve(backend)
-        self.rhs_backend = make_rhs(self.backend, self)
+        #: why the default backend was not used (None: it was, or one was asked for)
+        self.backend_note: str | None = None
+        self.rhs_backend = make_rhs(resolve(backend), self, required=backend is not None)
+        self.backend = self.rhs_backend.name
 
     # ---------------------------------------------------------------- forms ----------
     def state(self, line: LineModel, u, udot) -> CableState:

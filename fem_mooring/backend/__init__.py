@@ -8,14 +8,17 @@ u_t = M(u)⁻¹ R(u) of the cable system into ``out``, with the time already set
 * ``compiled`` (:mod:`.compiled`): the same FFCx kernels in numba loops with the mass
   inverse, one call per right-hand side; the loops are cached on disk (:mod:`.cache`).
 
-The implicit residual and Jacobian use DOLFINx's assembler on both backends.
+The implicit residual and Jacobian use DOLFINx's assembler on both backends.  A scene
+that does not set ``time.backend`` gets :data:`DEFAULT` (``compiled``) where it can run:
+on a DOLFINx whose form data it reads and with numba installed; elsewhere ``dolfinx``.
 """
 
 from __future__ import annotations
 
 BACKENDS = ("dolfinx", "compiled")
-DEFAULT = "dolfinx"
-"""The backend of a scene that does not set ``time.backend``."""
+DEFAULT = "compiled"
+"""The backend of a scene that does not set ``time.backend``, where it can run
+(:func:`make_rhs`: otherwise ``dolfinx``, with the reason in ``system.backend_note``)."""
 
 
 def resolve(name: str | None) -> str:
@@ -23,12 +26,28 @@ def resolve(name: str | None) -> str:
     return DEFAULT if name is None else name
 
 
-def make_rhs(name: str, system):
-    """The explicit right-hand side of ``system`` on backend ``name``."""
-    if name == "compiled":
-        from .compiled import CompiledRHS
+def make_rhs(name: str, system, required: bool = True):
+    """The explicit right-hand side of ``system`` on backend ``name``.
 
-        return CompiledRHS(system)
+    Args:
+        required: the scene asked for ``name``: a backend that cannot evaluate the
+            system's forms raises :class:`fem_mooring.errors.SceneError` naming the way
+            out.  False (the default backend of a scene that does not choose one): such
+            a backend falls back to ``dolfinx`` and the reason is kept in
+            ``system.backend_note``.
+    """
+    from ..errors import SceneError
+
+    if name == "compiled":
+        try:
+            from .compiled import CompiledRHS
+
+            return CompiledRHS(system)
+        except SceneError as exc:
+            if required:
+                raise
+            system.backend_note = f"the compiled backend is not used: {exc}"
+            name = "dolfinx"
     if name == "dolfinx":
         from .dolfinx_assembly import DolfinxRHS
 
