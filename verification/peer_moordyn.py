@@ -94,6 +94,7 @@ from pathlib import Path
 
 import numpy as np
 
+from fem_mooring import moordyn_map as mdmap
 from fem_mooring.analysis import fourier, phase_x, tension_range, window
 
 
@@ -113,82 +114,32 @@ MISSING = (
 
 
 def _law_table(law) -> str:
-    """Strain–tension table of a law; MoorDyn accepts at most 30 points.
-
-    26 points on ε ∈ [0, 0.04] (the strains of the seed leg stay below 4 %), then 0.05,
-    0.07, 0.1 and 0.2; linear interpolation between them is within 42 N of the law
-    below 4 % strain for the Table 1 rope.
-    """
-    eps = np.concatenate([np.linspace(0.0, 0.04, 26), [0.05, 0.07, 0.1, 0.2]])
-    T = np.asarray(law.elastic(eps), float)
-    rows = "\n".join(f"{e:.9e} {t:.9e}" for e, t in zip(eps, T, strict=True))
-    return f"Strain-tension curve\nStrain Tension\n(-) (N)\n{rows}"
+    """Strain–tension table of a law (:func:`fem_mooring.moordyn_map.law_table`)."""
+    return mdmap.law_table(law)
 
 
 def _line_type(spec, workdir: Path, name: str) -> tuple[str, str]:
-    """(type row, table file name) of a line; coefficients referred to d_c."""
-    law = spec.law
-    d_c = spec.diameter
-    d_v = math.sqrt(4.0 * spec.gamma0 / (math.pi * spec.density))
+    """(type row, table file name) of a line; coefficients referred to d_c
+    (:func:`fem_mooring.moordyn_map.line_type`)."""
     drag = spec.terms.get("drag", {})
     am = spec.terms.get("added_mass", {})
-    cdn = drag.get("cdn", 0.0) * d_c / d_v
-    cdt = drag.get("cdt", 0.0) * d_c / d_v
-    cmn = am.get("cmn", 0.0) * (d_c / d_v) ** 2
+    t = mdmap.line_type(
+        spec.gamma0,
+        spec.diameter,
+        spec.density,
+        drag.get("cdn", 0.0),
+        drag.get("cdt", 0.0),
+        am.get("cmn", 0.0),
+    )
     table = f"{name}_law.txt"
-    (workdir / table).write_text(_law_table(law))
-    xi = float(getattr(law, "damping", 0.0) or 0.0)
-    row = f"{name} {d_v:.8g} {spec.gamma0:.8g} {table} {xi:.8g} 0 {cdn:.8g} {cmn:.8g} {cdt:.8g} 0"
-    return row, table
+    (workdir / table).write_text(mdmap.law_table(spec.law))
+    xi = float(getattr(spec.law, "damping", 0.0) or 0.0)
+    return mdmap.line_type_row(name, t, table, xi), table
 
 
 #: Segments of the MoorDyn Rod that carries the buoy's hydrodynamics (module docstring).
-ROD_SEGMENTS = 40
-
-
-def body_rod(cyl, model: str, rho: float, segments: int = ROD_SEGMENTS) -> dict:
-    """MoorDyn body and body-fixed Rod of a buoy (module docstring, "The buoy").
-
-    Args:
-        cyl: the equivalent cylinder (:class:`buoy.geometry.Cylinder`).
-        model: fem_mooring's body model, ``quad``, ``ind`` or ``none``.
-        rho: fluid density [kg/m^3].
-        segments: segments of the Rod (the lumped-node rule of its drag and added mass).
-
-    Returns:
-        dict with the body's ``mass`` [kg], ``inertia`` (3,) [kg m^2], ``volume`` [m^3] and,
-        unless the model is ``none``, the Rod's ``rod`` = dict(``d`` [m], ``cdn``, ``can``,
-        ``cd_end``, ``ca_end`` [-], ``z_a``, ``z_b`` [m] (ends on the body axis),
-        ``segments``).
-    """
-    D, h, V = cyl.diameter, cyl.height, cyl.volume
-    inertia = [cyl.inertia_transverse, cyl.inertia_transverse, cyl.inertia_axial]
-    if model == "none":  # no fluid forces on the body beyond buoyancy
-        return {"mass": cyl.mass, "inertia": inertia, "volume": V}
-    if model not in ("quad", "ind"):
-        raise ValueError(f"buoy model {model!r} has no MoorDyn equivalent (quad, ind, none)")
-    area = 0.25 * math.pi * D**2
-    # MoorDyn's lumped nodes (half nodes at the ends) overestimate the added inertia
-    # rho A Can integral z^2 dz = a1 h^2/12 by exactly the factor 1 + 2/N^2 (the trapezoidal
-    # rule of z^2); the body's inertia takes the excess off, as MoorDyn's own Rod does for
-    # a rod's mass (I_r_correction in Rod.cpp).
-    excess = rho * V * cyl.c_m1 * h**2 / (6.0 * segments**2)
-    inertia[0] -= excess
-    inertia[1] -= excess
-    rod = {
-        "d": D,
-        "cdn": cyl.c_d1,
-        "can": cyl.c_m1,
-        # two submerged ends, each 1/2 rho A CdEnd |v_q| v_q: Eq. 11's axial drag
-        "cd_end": (cyl.c_d2 * area + cyl.c_d3 * D * h) / (2.0 * area),
-        # two ends, each rho CaEnd (pi d^3 / 12) along the axis: a2 = rho V C_M2
-        "ca_end": cyl.c_m2 * V / (2.0 * math.pi * D**3 / 12.0),
-        "z_a": -0.5 * h,
-        "z_b": 0.5 * h,
-        "segments": int(segments),
-    }
-    # the Rod's buoyancy is rho g A h = rho g V: the body's own volume is zero
-    return {"mass": cyl.mass, "inertia": inertia, "volume": 0.0, "rod": rod}
+ROD_SEGMENTS = mdmap.ROD_SEGMENTS
+body_rod = mdmap.body_rod
 
 
 def body_sections(
@@ -310,7 +261,7 @@ ID LineType AttachA AttachB UnstrLen NumSegs LineOutputs
 {env.g:.8g} g
 {rho:.8g} rho
 {env.depth:.8g} WtrDpth
-1.0 dtIC
+{_seabed_options(scene)}1.0 dtIC
 200 TmaxIC
 1e-6 threshIC
 4 CdScaleIC
@@ -319,6 +270,22 @@ ID LineType AttachA AttachB UnstrLen NumSegs LineOutputs
     path = workdir / "leg.txt"
     path.write_text(text)
     return path, coupled
+
+
+def _seabed_options(scene) -> str:
+    """``kbot`` and ``cbot`` rows when a line has the seabed term (else none: MoorDyn's
+    defaults, and the reader gives no seabed term)."""
+    for spec in scene.lines:
+        sb = spec.terms.get("seabed")
+        if sb is not None:
+            return f"{sb['stiffness']:.8g} kbot\n{sb['damping']:.8g} cbot\n"
+    return ""
+
+
+def scene_segments(scene) -> dict[str, int]:
+    """MoorDyn segments per line name: elements × degree
+    (:func:`fem_mooring.moordyn_map.segments_of`)."""
+    return {s.name: mdmap.segments_of(s.elements, scene.degree) for s in scene.lines}
 
 
 def run(
