@@ -5,6 +5,7 @@
     fem-mooring check SCENE.toml [--set key=value ...] [--no-build] [PETSc options]
     fem-mooring sweep SCENE.toml --grid key=v1,v2 [--grid ...] --workers N --out DIR
     fem-mooring verify mms|extremes ...     fem-mooring bench cable|rhs|trade|scale ...
+    fem-mooring import moordyn INPUT.dat --out SCENE.toml [--degree P] [--t-end T]
     fem-mooring --version
 
 PETSc options (single dash: ``-ts_type bdf -ts_dt 0.01 -snes_monitor``) are validated on
@@ -135,6 +136,10 @@ def _dispatch(args, petsc: list[str]) -> int:
         return 0
     if args.cmd == "verify":
         return _verify(args)
+    if args.cmd == "import":
+        from .moordyn_import import run_import
+
+        return run_import(args)
     if args.cmd in ("identify", "compare"):
         from .cli_identify import run
 

@@ -21,6 +21,7 @@ EXAMPLES = {
     "scale": "fem-mooring bench scale --legs 1,4,16 --steps 200 --json results/bench_scale.json",
     "identify": "fem-mooring identify results/reproduction/envelope/buoy=D0_period=*/results.h5 "
     "--model quad --periods 4..10 --json results/identify.json",
+    "import": "fem-mooring import moordyn tests/data/moordyn/leg.dat --out leg.toml --degree 4",
     "compare": "fem-mooring compare results/cfd.csv results/demo --quantities eta_x,theta",
 }
 
@@ -98,7 +99,7 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--version", action=_Versions, help="print the versions and exit")
     sub = p.add_subparsers(dest="cmd", required=True, metavar="VERB")
     common = _common()
-    for add in (_run, _check, _sweep, _verify, _bench):
+    for add in (_run, _check, _sweep, _verify, _bench, _import):
         add(sub, common)
     from .cli_identify import add_parsers
 
@@ -166,6 +167,28 @@ def _check(sub, common) -> None:
         help="validate only: the scene and the integrator's options, no finite-element system",
     )
     _options_arg(k)
+
+
+def _import(sub, common) -> None:
+    """The ``import`` verb."""
+    m = _sub(
+        sub,
+        "import",
+        "convert another code's input file into a scene",
+        "Convert a MoorDyn v2 input file into a scene file, with a comment per field "
+        'naming its source (docs/scenes.md, "MoorDyn input files").  What has no '
+        "counterpart is refused with one line each and exit code 2; nothing is written then.",
+        [common],
+    )
+    m.add_argument("format", choices=("moordyn",), help="the input's format: moordyn")
+    m.add_argument("input", type=Path, help="the input file, e.g. lines.dat")
+    m.add_argument("--out", type=Path, required=True, help="the scene file to write")
+    m.add_argument(
+        "--degree", type=int, default=4, help="the scene's degree P: N segments → N/P elements"
+    )
+    m.add_argument(
+        "--t-end", type=float, default=10.0, help="the scene's end time [s] (default 10)"
+    )
 
 
 def _sweep(sub, common) -> None:
