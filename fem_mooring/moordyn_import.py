@@ -31,8 +31,14 @@ class MoorDynRefused(SceneError):
     """A MoorDyn file that cannot be converted; ``problems``: one line each."""
 
     def __init__(self, problems: list[str]):
-        self.problems = problems
+        self.problems = sorted(problems, key=_line_number)
         super().__init__(problems[0].split(":", 1)[0], "; ".join(problems))
+
+
+def _line_number(problem: str) -> int:
+    """The line number a problem quotes (``FILE:LINE: ...``), 0 when none."""
+    parts = problem.split(":")
+    return int(parts[1]) if len(parts) > 2 and parts[1].isdigit() else 0
 
 
 class Report:
@@ -87,6 +93,7 @@ _ENV = {  # MoorDyn option (lower case) → (environment key, unit)
     "wtrdpth": ("depth", "[m]"),
     "rho": ("rho", "[kg/m^3]"),
     "wtrdnsty": ("rho", "[kg/m^3]"),
+    "rhow": ("rho", "[kg/m^3]"),  # MoorDyn-F's name
     "g": ("g", "[m/s^2]"),
     "gravity": ("g", "[m/s^2]"),
 }
@@ -171,7 +178,9 @@ def _points(md: MoorDynFile, rep: Report, body_index: dict) -> dict[int, dict]:
         long = len(row.fields) >= 12
         vals = rep.numbers(row, "POINTS", cols12 if long else cols, 2, 10 if long else 7)
         if vals is None or not row.fields[0].isdigit():
-            if vals is not None:
+            if row.fields[0].isdigit():
+                rep.skipped_points.add(int(row.fields[0]))
+            elif vals is not None:
                 rep.malformed(row, "POINTS", f"ID {row.fields[0]!r} is not a number")
             continue
         pid = int(row.fields[0])
@@ -268,6 +277,8 @@ def convert(path: str | Path, degree: int = 4, t_end: float = 10.0) -> tuple[str
         if header.upper().startswith("FAILURE") or rows:
             rep.refuse(rows[0] if rows else None, f"section {header!r} has no counterpart")
     for row in md.rows("OUTPUTS"):
+        if row.text.strip().upper() == "END":
+            break
         unused.append(f"output channel {row.text.strip()} (line {row.lineno}): MoorDyn's output")
     if "depth" not in env:
         zmin = min((p["end"].get("position", [0, 0, 0])[2] for p in points.values()), default=0)

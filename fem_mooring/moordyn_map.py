@@ -102,7 +102,7 @@ def damping_of(ba: float, ea: float, w: float, length: float, segments: int) -> 
     (a table's last tension over its strain), w [kg/m], L [m] and N segments."""
     if ba >= 0.0:
         return ba
-    return sig(-ba * length / segments * math.sqrt(ea * w), LINE_DIGITS)
+    return -ba * length / segments * math.sqrt(ea * w)
 
 
 # -------------------------------------------------------------------- law tables ------
