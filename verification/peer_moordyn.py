@@ -1,5 +1,7 @@
 """The seed leg in MoorDyn v2 (a lumped-mass peer), side by side with fem_mooring.
 
+The conversions are :mod:`fem_mooring.moordyn_map`'s, which ``fem-mooring import moordyn``
+uses in the other direction (docs/scenes.md, "MoorDyn input files").
 MoorDyn is an optional extra (``make peers`` or ``pip install moordyn``); it is used for
 comparisons only, never as the solver.  The same :class:`fem_mooring.scene.Scene` is mapped
 to a MoorDyn input file:

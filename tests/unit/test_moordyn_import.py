@@ -87,7 +87,8 @@ def test_round_trip_file_scene_file_is_the_same_text(tmp_path):
     inline = "{" + ", ".join(f"{k} = {mi._val(v)}" for k, v in circle.items()) + "}"
     back = scene_mod.load(out, [f"lines.1.end={inline}"])
     assert back.bodies[0].scales == sc.bodies[0].scales
-    again = _written(back, tmp_path / "again") if (tmp_path / "again").mkdir() is None else None
+    (tmp_path / "again").mkdir()
+    again = _written(back, tmp_path / "again")
     lines0, lines1 = first.read_text().splitlines(), again.read_text().splitlines()
     assert lines1[2:] == lines0[2:]  # line 2 is the title, with the scene's name
     for table in ("type1_law.txt", "type2_law.txt"):
