@@ -58,7 +58,7 @@ def applicable(system) -> str | None:
     """
     cable = getattr(system, "cable", system)
     if not cable.fluid.still:
-        return "moving fluid (current or oscillating flow feeds energy)"
+        return "moving fluid (a current, waves or an oscillating flow feed energy)"
     for line in cable.lines:
         if line.spec.source is not None:
             return f"line {line.spec.name!r} has a prescribed source"

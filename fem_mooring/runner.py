@@ -23,6 +23,7 @@ from .scene import Scene
 from .statics import StaticSolver, initial_guess
 from .system import CableSystem, Environment
 from .timestepping import Integrator
+from .waves import BodyWaves
 
 
 def build_system(scene: Scene) -> CableSystem:
@@ -77,13 +78,17 @@ def static_components(vectors, names=("start", "end")) -> dict:
 
 def build_bodies(scene: Scene):
     """RigidBody objects of the scene's bodies (``buoy`` library); on the ``compiled``
-    backend their right-hand sides are the numba-compiled ``buoy.kernels``."""
+    backend their right-hand sides are the numba-compiled ``buoy.kernels``, except in waves
+    (:class:`fem_mooring.waves.BodyWaves`, evaluated by the plain body)."""
     import buoy
 
     compiled = backend.resolve(scene.time.backend) == "compiled"
     current = tuple(float(c) for c in scene.environment.current)
-    # the bodies sit in the same fluid as the lines: the scene's uniform current
+    waves = scene.environment.waves
+    # the bodies sit in the same fluid as the lines: the scene's uniform current and waves
     fluid = {"fluid": buoy.UniformCurrent(current)} if any(current) else {}
+    if waves is not None:  # the compiled body has no wave kinematics: the plain body
+        fluid, compiled = {"fluid": BodyWaves(waves, current)}, False
     out = []
     for i, b in enumerate(scene.bodies):
         try:

@@ -30,6 +30,8 @@ from .laws import LAW_NAMES, Law, make_law
 from .line import EndSpec, LineSpec
 from .terms import TERM_PARAMS, TERMS
 from .viscosity import FRONT_MODES, LIMITERS, VISCOSITY_PARAMS, ViscositySpec
+from .wave_scene import parse_waves
+from .waves import WaveField
 
 REQUIRED = object()
 MAX_DEGREE = 10
@@ -45,6 +47,7 @@ class EnvironmentSpec:
         g: gravity [m/s^2].  current: uniform current [m/s].
         seabed: seabed contact parameters (stiffness [Pa/m], damping [Pa s/m],
             friction [-], velocity_scale [m/s]).
+        waves: the ``[environment.waves]`` field (None: no waves, no wave terms).
     """
 
     depth: float = 90.0
@@ -52,6 +55,7 @@ class EnvironmentSpec:
     g: float = 9.81
     current: tuple[float, float, float] = (0.0, 0.0, 0.0)
     seabed: dict = field(default_factory=dict)
+    waves: WaveField | None = None
 
 
 @dataclass(frozen=True)
@@ -200,7 +204,8 @@ class Scene:
 
     def fluid(self) -> Fluid:
         """The fluid seen by the lines."""
-        return Fluid(density=self.environment.rho, current=self.environment.current)
+        e = self.environment
+        return Fluid(density=e.rho, current=e.current, waves=e.waves)
 
 
 # ---------------------------------------------------------------- validation ----------
@@ -277,19 +282,27 @@ def _vec3(d, key, path, default=REQUIRED):
 
 def _environment(d: dict) -> EnvironmentSpec:
     d = _table(d, "environment")
-    _keys(d, "environment", {"depth", "rho", "g", "current", "seabed"})
+    _keys(d, "environment", {"depth", "rho", "g", "current", "seabed", "waves"})
     sb = _table(d.get("seabed", {}), "environment.seabed")
     _keys(sb, "environment.seabed", TERM_PARAMS["seabed"])
     seabed = {
         k: _num(sb, k, "environment.seabed", lo, hi, default)
         for k, (default, lo, hi) in TERM_PARAMS["seabed"].items()
     }
+    depth = _num(d, "depth", "environment", 0.0, 1.2e4, 90.0, lo_open=True)
+    g = _num(d, "g", "environment", 0.0, 100.0, 9.81)
+    waves = None
+    if "waves" in d:
+        if g <= 0.0:
+            raise SceneError("environment.g", "waves need gravity: allowed (0, 100] m/s^2")
+        waves = parse_waves(d["waves"], depth, g)
     return EnvironmentSpec(
-        depth=_num(d, "depth", "environment", 0.0, 1.2e4, 90.0, lo_open=True),
+        depth=depth,
         rho=_num(d, "rho", "environment", 0.0, 2000.0, 1025.0, lo_open=True),
-        g=_num(d, "g", "environment", 0.0, 100.0, 9.81),
+        g=g,
         current=_vec3(d, "current", "environment", (0.0, 0.0, 0.0)),
         seabed=seabed,
+        waves=waves,
     )
 
 
@@ -461,7 +474,7 @@ def _time(d: Any, period: float | None = None) -> TimeSpec:
         if "t_end" in d:
             raise SceneError("time.periods", "give either t_end or periods, not both")
         if period is None:
-            raise SceneError("time.periods", "needs a periodic end motion (circle, sine)")
+            raise SceneError("time.periods", "needs a periodic end motion (circle, sine) or waves")
         t_end = _num(d, "periods", "time", 0.0, 1e6, lo_open=True) * period
     else:
         t_end = _num(d, "t_end", "time", 0.0, 1e7, lo_open=True)
@@ -608,13 +621,15 @@ def _output(d: Any) -> OutputSpec:
 
 
 def _excitation_period(data: dict) -> float | None:
-    """Period [s] of the first periodic end motion, circle or sine (already validated)."""
+    """Period [s] of the first periodic end motion, circle or sine (already validated);
+    without one, the waves' period T (airy) or T_p (jonswap)."""
     for ln in data.get("lines", []):
         for key in ("start", "end"):
             p = motions.excitation_period(ln.get(key, {}))
             if p is not None:
                 return p
-    return None
+    waves = data.get("environment", {}).get("waves", {})
+    return waves.get("period", waves.get("tp"))
 
 
 def _check_motion_coverage(lines: list[LineSpec], t_end: float) -> None:

@@ -572,13 +572,13 @@ class CableSystem:
         Per line with the seabed term, the damped spring of a node in contact,
         λ = −σ/2 ± (σ²/4 − ω²)^½ with σ = c_b d/γ0 and ω² = k_b d/γ0; with friction, the
         rate −μ k_b d p/(v_μ γ0) at the current largest penetration p; with drag, the rate
-        −ρ d max(C_Dn, π C_Dt)(|v| + |u_f|)/γ0.  The mass is γ0 alone (added mass only
-        slows these modes).  An explicit step needs Δt λ inside the scheme's stability
-        region (:func:`fem_mooring.stability.stable_step`).
+        −ρ d max(C_Dn, π C_Dt)(|v| + |u_f|)/γ0 with |u_f| the fluid's speed bound
+        (:attr:`fem_mooring.fluid.Fluid.speed_bound`, waves included).  The mass is γ0
+        alone (added mass only slows these modes).  An explicit step needs Δt λ inside the
+        scheme's stability region (:func:`fem_mooring.stability.stable_step`).
         """
         eig: list[complex] = []
-        cur, osc = self.fluid.current, self.fluid.oscillation
-        flow = math.hypot(*cur) + math.hypot(*osc)
+        flow = self.fluid.speed_bound  # current, oscillating flow and waves
         maxima = self.diagnostics.maxima(x)
         for k, (pair, fric, drag) in enumerate(self._source_constants()):
             if pair is not None:
