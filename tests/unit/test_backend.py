@@ -256,3 +256,39 @@ def test_bodies_see_the_scene_current(name):
     f = np.zeros((still.n_attachments, 3))
     a, b = still.rhs(0.0, U, f), moving.rhs(0.0, U, f)
     assert abs(b[7] - a[7]) > 1e-3  # surge acceleration from the current's drag
+
+
+@compiled_only
+def test_leg_in_waves_rhs_in_both_paths():
+    """The seed leg in waves (``cases/leg_D0_waves.toml``, no ramp): the wave kinematics
+    reach the compiled cable kernels with no other edit (the coupled right-hand sides agree
+    to 1e-12); the bodies in waves are the plain ones on both backends and see the waves;
+    the right-hand side changes with t only through the waves (the fairlead is held)."""
+    from fem_mooring.runner import prepare
+    from fem_mooring.scene import load
+
+    out = {}
+    for name in ("dolfinx", "compiled"):
+        sets = [f'time.backend="{name}"', "environment.waves.ramp_time=0"]
+        prep = prepare(load(CASES / "leg_D0_waves.toml", sets))
+        body = prep.dynamic.bodies[0]
+        assert not body.compiled
+        waves = prep.scene.environment.waves
+        p = (20.0, 0.0, -3.0)
+        assert np.allclose(body.fluid.velocity(p, 1.0), waves.velocity_np(np.array(p), 1.0))
+        x = _leg_state(prep)
+        out[name] = [prep.dynamic.rhs(t, x, np.empty_like(x)) for t in (0.3, 2.3)]
+    (a0, a1), (b0, b1) = out["dolfinx"], out["compiled"]
+    assert _rel(a0, b0) < TOL and _rel(a1, b1) < TOL
+    nc = prep.system.size
+    assert _rel(a0[:nc], a1[:nc]) > 1e-6  # the waves act on the lines
+
+
+def _leg_state(prep):
+    """A leg state at rest without statics: straight lines between their ends, bodies
+    upright at their attachment guess."""
+    from fem_mooring.runner import initial_coupled_state
+    from fem_mooring.statics import initial_guess
+
+    xc = initial_guess(prep.system)
+    return initial_coupled_state(prep.scene, prep.dynamic, xc)
