@@ -18,7 +18,8 @@ from .waves import MICHE, SEA_STEEPNESS, WaveField, airy, jonswap_sea, wave_numb
 TYPES = ("airy", "jonswap")
 STRETCHING = ("wheeler", "none")
 PERIOD_MIN, PERIOD_MAX = 0.5, 60.0  # [s]
-#: field: (default, lo, hi) of the regular wave (None: required); angles in degrees.
+#: field: (default, lo, hi) of the regular wave (None: required); angles in degrees.  The
+#: lower bounds of heights and periods are open, the others closed.
 AIRY = {
     "height": (None, 0.0, 50.0),
     "period": (None, PERIOD_MIN, PERIOD_MAX),
@@ -51,7 +52,7 @@ def parse_waves(d: Any, depth: float, g: float, path: str = "environment.waves")
         )
     if kind == "airy":
         _keys(d, path, COMMON | set(AIRY))
-        p = {k: _num(d, k, path, lo, hi, df, lo_open=True) for k, (df, lo, hi) in AIRY.items()}
+        p = _fields(d, path, AIRY)
         _breaking(p["height"], p["period"], depth, g, MICHE, f"{path}.height", "H")
         ramp = _num(d, "ramp_time", path, 0.0, 1e4, 2.0 * p["period"])
         return airy(
@@ -59,7 +60,7 @@ def parse_waves(d: Any, depth: float, g: float, path: str = "environment.waves")
             stretching=stretching, ramp_time=ramp,
         )  # fmt: skip
     _keys(d, path, COMMON | set(JONSWAP) | {"seed", "components", "frequency_range"})
-    p = {k: _num(d, k, path, lo, hi, df, lo_open=True) for k, (df, lo, hi) in JONSWAP.items()}
+    p = _fields(d, path, JONSWAP)
     _breaking(p["hs"], p["tp"], depth, g, SEA_STEEPNESS, f"{path}.hs", "Hs")
     seed = _integer(d, "seed", path, 0, 2**63 - 1, 0)
     n = _integer(d, "components", path, 1, MAX_COMPONENTS, 30)
@@ -70,6 +71,10 @@ def parse_waves(d: Any, depth: float, g: float, path: str = "environment.waves")
         p["hs"], p["tp"], depth, g=g, gamma=p["gamma"], direction=p["direction"], seed=seed,
         components=n, frequency_range=band, stretching=stretching, ramp_time=ramp,
     )  # fmt: skip
+
+
+def _fields(d, path, spec) -> dict[str, float]:
+    return {k: _num(d, k, path, lo, hi, df, lo_open=df is None) for k, (df, lo, hi) in spec.items()}
 
 
 def _breaking(height, period, depth, g, limit, field, name) -> None:
