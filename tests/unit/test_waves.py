@@ -221,3 +221,22 @@ def test_scene_waves_parsed():
     sea = jonswap_sets(components=8, seed=4).environment.waves
     assert len(sea.components) == 8 and sea.ramp_time == 18.0
     assert load(CASES / "leg_D0_cyclic.toml").fluid().waves is None
+
+
+def test_bad_wave_exits_2():
+    """The command refuses a bad wave table with one line naming the field (exit code 2)."""
+    import subprocess
+    import sys
+
+    from tests.helpers import cli_env
+
+    cmd = [sys.executable, "-m", "fem_mooring", "check", str(CASES / "leg_D0_waves.toml")]
+    res = subprocess.run(
+        [*cmd, "--set", 'environment.waves.type="cnoidal"'],
+        capture_output=True,
+        text=True,
+        env=cli_env(),
+        timeout=120,
+    )
+    assert res.returncode == 2
+    assert "environment.waves.type" in res.stderr and "airy, jonswap" in res.stderr
