@@ -23,6 +23,7 @@ from .scene import Scene
 from .statics import StaticSolver, initial_guess
 from .system import CableSystem, Environment
 from .timestepping import Integrator
+from .waves import BodyWaves
 
 
 def build_system(scene: Scene) -> CableSystem:
@@ -78,15 +79,19 @@ def static_components(vectors, names=("start", "end")) -> dict:
 def build_bodies(scene: Scene, compiled: bool | None = None):
     """RigidBody objects of the scene's bodies (``buoy`` library); on the ``compiled``
     backend (``compiled``: the system's backend; None: the scene's) their right-hand sides
-    are the numba-compiled ``buoy.kernels`` where these cover the body's fluid."""
+    are the numba-compiled ``buoy.kernels`` where these cover the body's fluid; in waves
+    (:class:`fem_mooring.waves.BodyWaves`) the plain body evaluates them."""
     import buoy
 
     if compiled is None:
         compiled = backend.resolve(scene.time.backend) == "compiled"
     current = tuple(float(c) for c in scene.environment.current)
-    # the bodies sit in the same fluid as the lines: the scene's uniform current
+    waves = scene.environment.waves
+    # the bodies sit in the same fluid as the lines: the scene's uniform current and waves
     fluid = {"fluid": buoy.UniformCurrent(current)} if any(current) else {}
-    if scene.time.backend is None and "fluid" in fluid:  # the default: where it can run
+    if waves is not None:  # the compiled body has no wave kinematics: the plain body
+        fluid, compiled = {"fluid": BodyWaves(waves, current)}, False
+    elif scene.time.backend is None and "fluid" in fluid:  # the default: where it can run
         compiled = compiled and type(fluid["fluid"]) in buoy.body.COMPILED_FLUIDS
     out = []
     for i, b in enumerate(scene.bodies):
