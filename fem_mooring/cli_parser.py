@@ -180,14 +180,24 @@ def _import(sub, common) -> None:
         "counterpart is refused with one line each and exit code 2; nothing is written then.",
         [common],
     )
-    m.add_argument("format", choices=("moordyn",), help="the input's format: moordyn")
-    m.add_argument("input", type=Path, help="the input file, e.g. lines.dat")
-    m.add_argument("--out", type=Path, required=True, help="the scene file to write")
     m.add_argument(
-        "--degree", type=int, default=4, help="the scene's degree P: N segments → N/P elements"
+        "format", choices=("moordyn",), help="the input's format, e.g. moordyn (MoorDyn v2)"
+    )
+    m.add_argument("input", type=Path, help="the input file, e.g. lines.dat")
+    m.add_argument(
+        "--out", type=Path, required=True, help="the scene file to write, e.g. cases/imported.toml"
     )
     m.add_argument(
-        "--t-end", type=float, default=10.0, help="the scene's end time [s] (default 10)"
+        "--degree",
+        type=int,
+        default=4,
+        help="the scene's degree P: N segments → N/P elements, e.g. --degree 4",
+    )
+    m.add_argument(
+        "--t-end",
+        type=float,
+        default=10.0,
+        help="the scene's end time [s] (default 10), e.g. --t-end 50",
     )
 
 

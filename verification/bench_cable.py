@@ -16,6 +16,8 @@ per call, the time spent in the DOLFINx vector and matrix assembly
 the rest (PETSc TS, NumPy work, Python), a cross-check of the assembly share from a loop of
 bare ``CableSystem.rhs`` calls against a loop of the bare assembly calls on
 the final state, and the range of the fairlead tension over the last five periods.
+The cases run on the ``dolfinx`` backend, whose assembly this split measures
+(``fem-mooring bench rhs`` compares the backends).
 
 Usage: ``python3 -m verification.bench_cable --json results/bench_cable.json [--quick]``.
 """
@@ -91,7 +93,9 @@ def build(degree: int, elements: int) -> CableSystem:
             motion=circle_motion(c, AMPLITUDE, PERIOD, ramp_periods=RAMP_PERIODS),
         ),
     )
-    return CableSystem([spec], degree=degree, env=Environment(g=9.81, rho=1025.0, depth=DEPTH))
+    return CableSystem(  # the assembler's share is what this study measures: DOLFINx's
+        [spec], degree=degree, env=Environment(g=9.81, rho=1025.0, depth=DEPTH), backend="dolfinx"
+    )
 
 
 # --- timing ----------------------------------------------------------------------------
