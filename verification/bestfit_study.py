@@ -18,7 +18,8 @@ Commands::
 and the Table 4 period), and the DNV runs at the Table 4 periods, ``table4_dnv/``
 (resumable, as every sweep).  ``figures`` writes ``fig12_bestfit.png`` (the layout of
 paper Fig. 12: the best-fit envelopes beside the DNV ones of the reproduction's
-``envelope`` and ``fidelity`` studies; no CFD curves), ``table4.md`` and ``table4.json``.
+``envelope`` and ``fidelity`` studies; no CFD curves), ``bestfit.md`` (the best-fit
+envelope), ``table4.md`` and ``table4.json``.
 """
 
 from __future__ import annotations
@@ -108,6 +109,18 @@ def figure(out: Path, dnv: Path) -> None:
         plot_envelope(out / "fig12_bestfit.png", recs, ["coefficients", "model", "buoy", "period"])
 
 
+def envelope_table(out: Path) -> str:
+    """The best-fit runs' envelope as Markdown (one row per run, the reproduction's
+    layout)."""
+    from verification.reproduction import envelope_markdown
+
+    rows = []
+    for buoy, model in TABLE3:
+        for r in _rows(out / f"bestfit_{buoy}_{model}" / "envelope.csv"):
+            rows.append({**r, "run": f"{model} {buoy}"})
+    return envelope_markdown(rows, "run")
+
+
 def table4(out: Path) -> list[dict]:
     """ε and Ψ (Eqs. 37–38) of each best-fit run against the DNV run of its model, over
     the last 5 cycles, at the Table 4 periods."""
@@ -152,6 +165,7 @@ def main(argv: list[str] | None = None) -> int:
     if a.action == "run":
         run(a.out, a.workers, a.set)
     figure(a.out, a.dnv)
+    (a.out / "bestfit.md").write_text(envelope_table(a.out) + "\n")
     rows = table4(a.out)
     (a.out / "table4.json").write_text(json.dumps(rows, indent=2) + "\n")
     (a.out / "table4.md").write_text(table4_markdown(rows) + "\n")
