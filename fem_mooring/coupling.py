@@ -166,6 +166,95 @@ class CoupledSystem:
             cols = np.arange(9 * n, 9 * n + 9, dtype=PETSc.IntType)
             P.setValues(rows, cols, block, addv=PETSc.InsertMode.INSERT_VALUES)
 
+    def _end_rows(self, at: Attachment) -> np.ndarray:
+        """The cable rows of the end element of an attachment (its end data enter them
+        only, through the boundary integral of that end)."""
+        cache = self.__dict__.setdefault("_end_rows_cache", {})
+        if at not in cache:
+            nodes = self.cable.line_nodes[at.line][0 if at.which == 0 else -1]
+            cache[at] = (9 * np.asarray(nodes)[:, None] + np.arange(9)).ravel()
+        return cache[at]
+
+    def _end_data_sensitivity(self, t, x, xdot) -> list[np.ndarray]:
+        """∂F_cable/∂(r_b, v_b) on the end rows of every attachment, (rows, 6) each.
+
+        The end data of attachments whose end rows are disjoint are perturbed together
+        (one cable residual per component and group: 6 for the leg), then restored.
+        """
+        nc, cab = self.nc, self.cable
+        rows = [self._end_rows(at) for at in self.attachments]
+        groups: list[list[int]] = []
+        for i, r in enumerate(rows):  # greedy colouring by disjoint rows
+            for g in groups:
+                if all(np.intersect1d(r, rows[k]).size == 0 for k in g):
+                    g.append(i)
+                    break
+            else:
+                groups.append([i])
+        base, fp = np.empty(nc), np.empty(nc)
+        cab.ifunction(t, x[:nc], xdot[:nc], base)
+        ends = [cab.lines[at.line].ends[at.which] for at in self.attachments]
+        out = [np.zeros((r.size, 6)) for r in rows]
+        for g in groups:
+            for c in range(6):
+                saved = {}
+                for i in g:
+                    v = (ends[i].position if c < 3 else ends[i].velocity).value
+                    saved[i] = float(v[c % 3])
+                    v[c % 3] = saved[i] + 1e-7 * max(1.0, abs(saved[i]))
+                cab.ifunction(t, x[:nc], xdot[:nc], fp)
+                for i in g:
+                    v = (ends[i].position if c < 3 else ends[i].velocity).value
+                    h = float(v[c % 3]) - saved[i]
+                    v[c % 3] = saved[i]
+                    out[i][:, c] = (fp[rows[i]] - base[rows[i]]) / h
+        return out
+
+    def _body_columns(self, t, x, xdot, a, P) -> None:
+        """The columns of the body states, by the chain rule through the end data.
+
+        A body state U acts on the lines only through the positions and velocities of its
+        attachment points (:meth:`set_end_data`), and on its own rows through U and the end
+        forces (which read the end velocity): ∂F_cable/∂U = Σ ∂F_cable/∂d · ∂d/∂U with
+        ∂F_cable/∂d from :meth:`_end_data_sensitivity`, and ∂d/∂U and the body rows by
+        differences of the body's functions alone (no cable residual per column).
+        """
+        nc = self.nc
+        self.set_end_data(x)
+        dF = self._end_data_sensitivity(t, x, xdot)
+        forces0 = self.end_forces(x[:nc])
+        xp = x.copy()
+        for ib, b in enumerate(self.bodies):
+            o = nc + self.STATE * ib
+            U = x[o : o + self.STATE]
+            atts = [i for i, at in enumerate(self.attachments) if at.body == ib]
+            pos0, vel0 = b.attachment_state(U)
+            r0 = b.rhs(t, U, forces0[ib])
+            for j in range(self.STATE):
+                h = 1e-7 * max(1.0, abs(U[j]))
+                xp[o + j] = U[j] + h
+                h = xp[o + j] - U[j]
+                Up = xp[o : o + self.STATE]
+                pos, vel = b.attachment_state(Up)
+                self.set_end_data(xp)
+                col = -(b.rhs(t, Up, self.end_forces(x[:nc])[ib]) - r0) / h
+                col[j] += a
+                xp[o + j] = U[j]
+                rows = [np.arange(o, o + self.STATE)]
+                vals = [col]
+                for i in atts:
+                    p = self.attachments[i].point
+                    dd = np.concatenate([pos[p] - pos0[p], vel[p] - vel0[p]]) / h
+                    rows.append(self._end_rows(self.attachments[i]))
+                    vals.append(dF[i] @ dd)
+                P.setValues(
+                    np.concatenate(rows).astype(PETSc.IntType),
+                    [o + j],
+                    np.concatenate(vals),
+                    addv=PETSc.InsertMode.INSERT_VALUES,
+                )
+        self.set_end_data(x)
+
     def _coupling_columns(self) -> list[int]:
         cols = list(range(self.nc, self.size))
         for a in self.attachments:
@@ -190,7 +279,9 @@ class CoupledSystem:
         return J
 
     def ijacobian(self, t, x, xdot, a, P) -> None:
-        """Cable block from UFL; body columns and rows by finite differences."""
+        """Cable block from UFL; body columns by the chain rule through the end data
+        (:meth:`_body_columns`), body rows against the end nodes through the end force
+        (:meth:`_end_columns`)."""
         nc = self.nc
         P.zeroEntries()
         self.set_end_data(x)
@@ -198,19 +289,7 @@ class CoupledSystem:
         ia, ja, va = self._Jc.getValuesCSR()  # the cable rows in one call (no body rows)
         ia = np.concatenate([ia, np.full(self.size - nc, ia[-1], dtype=ia.dtype)])
         P.setValuesCSR(ia, ja, va, addv=PETSc.InsertMode.INSERT_VALUES)
-        f0 = np.empty(self.size)
-        self.ifunction(t, x, xdot, f0)
-        xp, xdp, fp = x.copy(), xdot.copy(), np.empty(self.size)
-        rows = np.arange(0, self.size, dtype=PETSc.IntType)
-        for j in range(nc, self.size):  # the body state moves the end data: whole residual
-            h = 1e-7 * max(1.0, abs(x[j]))
-            xp[j] += h
-            xdp[j] += a * h
-            self.ifunction(t, xp, xdp, fp)
-            col = (fp - f0) / h
-            xp[j], xdp[j] = x[j], xdot[j]
-            keep = (col != 0.0) | (rows == j)
-            P.setValues(rows[keep], [j], col[keep], addv=PETSc.InsertMode.INSERT_VALUES)
+        self._body_columns(t, x, xdot, a, P)
         self.set_end_data(x)
         self._end_columns(t, x, P)
         self.set_end_data(x)

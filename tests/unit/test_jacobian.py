@@ -88,3 +88,37 @@ def test_coupled_jacobian_matches_finite_differences():
     c.ifunction(0.3, x - d, xd - 10.0 * d, f2)
     fd = (f1 - f2) / 2.0
     assert np.linalg.norm(A @ d - fd) < 1e-4 * np.linalg.norm(fd)
+
+
+def test_coupled_body_columns_match_central_differences():
+    """Each body-state column (chain rule through the end data) against a central
+    difference of the whole coupled residual in that state component."""
+    from fem_mooring.coupling import Attachment, CoupledSystem
+    from fem_mooring.runner import build_bodies, build_system, initial_coupled_state
+    from fem_mooring.scene import load
+    from fem_mooring.statics import initial_guess
+    from tests.helpers import CASES
+
+    sc = load(CASES / "leg_D0_cyclic.toml")
+    cab = build_system(sc)
+    c = CoupledSystem(cab, build_bodies(sc), [Attachment(*a) for a in sc.attachments])
+    x = initial_coupled_state(sc, c, initial_guess(cab))
+    rng = np.random.default_rng(4)
+    x[c.nc + 7 : c.nc + 13] += rng.standard_normal(6) * 0.1
+    xd = rng.standard_normal(x.size) * 0.01
+    J = c.create_jacobian()
+    c.ijacobian(0.3, x, xd, 10.0, J)
+    A = _dense(J)
+    f1, f2 = np.zeros_like(x), np.zeros_like(x)
+    moves = []
+    for j in range(c.nc, c.size):
+        h = 1e-6 * max(1.0, abs(x[j]))
+        e = np.zeros_like(x)
+        e[j] = h
+        c.ifunction(0.3, x + e, xd + 10.0 * e, f1)
+        c.ifunction(0.3, x - e, xd - 10.0 * e, f2)
+        fd = (f1 - f2) / (2.0 * h)
+        assert np.linalg.norm(A[:, j] - fd) < 1e-5 * np.linalg.norm(fd), j
+        if np.abs(fd[: c.nc]).max() > 1e-6 * np.abs(fd).max():
+            moves.append(j - c.nc)
+    assert {7, 8, 9} <= set(moves)  # the body velocity moves the ends
