@@ -20,8 +20,12 @@ BASES = [
         "leg_D0_decay.toml",
         "plucked_string.toml",
         "axial_ramp.toml",
+        "leg_D0_waves.toml",
     )
 ]
+_JONSWAP = copy.deepcopy(BASES[-1])
+_JONSWAP["environment"]["waves"] = {"type": "jonswap", "hs": 2.0, "tp": 8.0, "gamma": 3.3}
+BASES.append(_JONSWAP)
 
 values = st.one_of(
     st.none(),
