@@ -49,9 +49,11 @@ def pitch_angle(quaternions: np.ndarray, direction=(1.0, 0.0, 0.0)) -> np.ndarra
     """
     from buoy.quaternion import rotation_matrix
 
+    from .timeseries import atan2
+
     e = np.asarray(direction, float)
-    k = np.array([rotation_matrix(b).T @ np.array([0.0, 0.0, 1.0]) for b in quaternions])
-    return np.arctan2(k @ e, k[:, 2])
+    k = np.array([rotation_matrix(b)[2] for b in quaternions])  # R^T z = third row of R
+    return atan2(k[:, 0] * e[0] + k[:, 1] * e[1] + k[:, 2] * e[2], k[:, 2])
 
 
 def _uniform(t: np.ndarray, y: np.ndarray, t0: float, t1: float):

@@ -11,6 +11,7 @@ docs/output.md ("CSV time series").
 from __future__ import annotations
 
 import csv
+import math
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -85,7 +86,18 @@ def pitch(quaternions: np.ndarray) -> np.ndarray:
     from buoy.quaternion import rotation_matrix
 
     k = np.array([rotation_matrix(b)[2] for b in quaternions])  # R^T z = third row of R
-    return np.arctan2(k[:, 0], k[:, 2])
+    return atan2(k[:, 0], k[:, 2])
+
+
+def atan2(y: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """Element-wise atan2(y, x) [rad] by the C library, the same bits for the same values.
+
+    NumPy's vectorised ``arctan2`` can differ in the last bit with the memory layout of
+    its operands (strided, contiguous, aligned), so a signal computed twice from one file
+    would not compare equal to itself.
+    """
+    yl, xl = np.asarray(y, float).ravel().tolist(), np.asarray(x, float).ravel().tolist()
+    return np.fromiter(map(math.atan2, yl, xl), float, count=len(yl)).reshape(np.shape(y))
 
 
 def _state_signals(states: np.ndarray) -> dict:

@@ -37,3 +37,35 @@ def test_refined_peak_uncertainty_covers_merged_peaks(p2):
     far = refined_peak_periods(*decay_record(4.85, 2.2), 25.0, 100.0)[0][1]
     assert min(abs(p - 4.85), abs(p - p2)) <= u
     assert u > 100 * far  # the merge shows in the uncertainty
+
+
+def test_pitch_has_the_same_bits_whatever_the_memory_layout():
+    """A signal read twice must compare equal to itself (``compare`` of a run with itself
+    gives ε = 0): the pitch may not depend on where its arrays sit in memory, as NumPy's
+    vectorised arctan2 does in the last bit."""
+    from fem_mooring.analysis import pitch_angle
+    from fem_mooring.timeseries import atan2, pitch
+
+    rng = np.random.default_rng(5)
+    q = rng.standard_normal((3000, 4))
+    ref = pitch(q)
+    ref2 = pitch_angle(q)
+    for off in range(1, 8):
+        buf = np.empty(q.size + 8)
+        qq = buf[off : off + q.size].reshape(q.shape)
+        qq[:] = q
+        assert np.array_equal(pitch(qq), ref)
+        assert np.array_equal(pitch_angle(qq), ref2)
+    n = 5000
+    rng = np.random.default_rng(0)  # NumPy's arctan2 differs on 1566 of these, strided
+    y, x = rng.standard_normal(n), rng.standard_normal(n)
+    base = atan2(y, x)
+    K = np.empty((n, 3))
+    K[:, 0], K[:, 2] = y, x
+    assert np.array_equal(atan2(K[:, 0], K[:, 2]), base)
+    for off in range(1, 9):
+        yy = np.empty(n + 16)[off : off + n]
+        xx = np.empty(n + 16)[(3 * off) % 8 : (3 * off) % 8 + n]
+        yy[:], xx[:] = y, x
+        assert np.array_equal(atan2(yy, xx), base), off
+    assert np.allclose(base, np.arctan2(y, x), rtol=1e-15, atol=0)
