@@ -581,7 +581,9 @@ class CableSystem:
         scheme's stability region (:func:`fem_mooring.stability.stable_step`).
         """
         eig: list[complex] = []
-        flow = self.fluid.speed_bound  # current, oscillating flow and waves
+        if self.__dict__.get("_flow_bound") is None:  # the fluid is fixed: once
+            self._flow_bound = self.fluid.speed_bound  # current, oscillating flow and waves
+        flow = self._flow_bound
         maxima = self.diagnostics.maxima(x)
         for k, (pair, fric, drag) in enumerate(self._source_constants()):
             if pair is not None:
