@@ -27,6 +27,7 @@ from buoy.quaternion import rotation_matrix
 from . import coupling_kernels as ck
 from .coupling_jacobian import CoupledJacobian
 from .errors import NumericalFailure
+from .guards import bounded
 
 
 @dataclass(frozen=True)
@@ -131,7 +132,7 @@ class CoupledSystem(CoupledJacobian):
     def rhs_python(self, t: float, x: np.ndarray, out: np.ndarray) -> np.ndarray:
         """Right-hand side of the coupled system into ``out``, body by body in Python."""
         nc = self.nc
-        if np.all(np.isfinite(x[nc:])):
+        if bounded(x[nc:]):
             self.set_end_data(x)
         self.cable.rhs(t, x[:nc], out[:nc])
         forces = self.end_forces(x[:nc], self.cable.rhs_backend)
@@ -139,7 +140,7 @@ class CoupledSystem(CoupledJacobian):
         for i, b in enumerate(self.bodies):
             o = nc + self.STATE * i
             U = self.body_state(x, i)
-            if not np.all(np.isfinite(U)) or not np.all(np.isfinite(forces[i])):
+            if not bounded(U) or not np.all(np.isfinite(forces[i])):
                 out[o : o + self.STATE] = np.nan  # the integrator's post-step check diagnoses it
                 continue
             out[o : o + self.STATE] = b.rhs(t, U, forces[i])
@@ -150,7 +151,7 @@ class CoupledSystem(CoupledJacobian):
         """F = [cable F | U_t − rhs_body]; NaN where a body state is not finite (the
         integrator diagnoses it)."""
         nc = self.nc
-        if not np.all(np.isfinite(x[nc:])):
+        if not bounded(x[nc:]):
             out[:] = np.nan
             return
         self.set_end_data(x)

@@ -30,6 +30,7 @@ from collections.abc import Callable
 import numpy as np
 
 from buoy import kernels as bk
+from fem_mooring.line_kernels import OVERFLOW
 
 KERNELS: list[Callable] = []
 
@@ -51,9 +52,10 @@ def kernel(func: Callable) -> Callable:
 
 @kernel
 def finite(a) -> bool:
-    """Whether every entry of the 1-D array ``a`` is finite."""
+    """Whether every entry of the 1-D array ``a`` is finite and below
+    :data:`~fem_mooring.line_kernels.OVERFLOW` in magnitude."""
     for i in range(a.shape[0]):
-        if not math.isfinite(a[i]):
+        if not abs(a[i]) < OVERFLOW:
             return False
     return True
 

@@ -25,6 +25,7 @@ import numpy as np
 
 from .diagnostics import kernels
 from .errors import NumericalFailure, SceneError
+from .line_kernels import OVERFLOW
 from .stability import METHOD_OPTIONS, Scheme, cfl_bound, stable_step
 from .viscosity import FRONT_MODES
 
@@ -243,10 +244,18 @@ class ProgressGuard:
 
 
 def all_finite(x: np.ndarray) -> bool:
-    """Whether every entry of the state ``x`` is finite: the non-finite check after every
-    step, one compiled loop (NumPy where numba is missing)."""
+    """Whether every entry of the state ``x`` is finite and below
+    :data:`~fem_mooring.line_kernels.OVERFLOW` in magnitude: the non-finite check after
+    every step, one compiled loop (NumPy where numba is missing)."""
     k = kernels()
-    return bool(k.all_finite(x)) if k.compiled else bool(np.all(np.isfinite(x)))
+    return bool(k.all_finite(x)) if k.compiled else bool(np.all(np.abs(x) < OVERFLOW))
+
+
+def bounded(a: np.ndarray) -> bool:
+    """Whether every entry of ``a`` is finite and below
+    :data:`~fem_mooring.line_kernels.OVERFLOW` in magnitude (NumPy; the body states' check
+    before their kinematics, whose quaternion norm would overflow)."""
+    return bool(np.all(np.abs(a) < OVERFLOW))
 
 
 def blowup_failure(system, guard: StepGuard, t: float, dt: float, x) -> NumericalFailure | None:
@@ -357,6 +366,7 @@ def reason_name(code: int, table) -> str:
 __all__ = [
     "CHECK_EVERY",
     "all_finite",
+    "bounded",
     "BLOWUP_GRACE_STEPS",
     "ENERGY_GROWTH_TOL",
     "MIN_STEP_FRACTION",

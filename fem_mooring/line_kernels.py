@@ -187,11 +187,17 @@ def step_limits(X, nodes, start, coef, ncoef, depth: float, out, kref, gamma0, h
     return limits(out, kref, gamma0, h, p2, cfl, fric, drag, flow)
 
 
+#: The largest magnitude of a state entry the checks accept: squares of it stay finite
+#: (a state beyond it is blowing up; a body's quaternion norm would overflow).
+OVERFLOW = 1e150
+
+
 @kernel
 def all_finite(x) -> bool:
-    """Whether every entry of the flat array ``x`` is finite (no NaN, no inf)."""
+    """Whether every entry of the flat array ``x`` is finite and below :data:`OVERFLOW`
+    in magnitude (no NaN, no inf, no square that overflows)."""
     for i in range(x.shape[0]):
-        if not math.isfinite(x[i]):
+        if not abs(x[i]) < OVERFLOW:
             return False
     return True
 

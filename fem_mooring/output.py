@@ -17,6 +17,8 @@ from pathlib import Path
 import numpy as np
 import tomllib  # noqa: F401  (documents that scenes are TOML)
 
+from .guards import bounded
+
 
 def _atomic(path: Path, write, sync: bool = False) -> None:
     """Write ``path`` through ``write(tmp)`` on a temporary name, then rename it into place.
@@ -123,7 +125,7 @@ class Recorder:
             np.array(x[self.nc + 13 * i : self.nc + 13 * (i + 1)]) for i in range(self.n_bodies)
         ]
         forces = []
-        if self.n_bodies and all(np.all(np.isfinite(b)) for b in bodies):
+        if self.n_bodies and all(bounded(b) for b in bodies):
             self.dynamic.set_end_data(x)  # the end forces the bodies receive at (t, x)
             forces = self.dynamic.end_forces(x[: self.nc])
         x = x[: self.nc]

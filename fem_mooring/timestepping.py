@@ -22,6 +22,7 @@ from petsc4py import PETSc
 from . import compat, guards, petsc_options
 from . import energy as _energy
 from .errors import NumericalFailure, SceneError
+from .line_kernels import OVERFLOW
 from .petsc_options import first_line as _first_line
 from .petsc_options import option_error, option_field
 from .stability import METHOD_OPTIONS
@@ -347,14 +348,16 @@ class Integrator:
 
     # -- driver -----------------------------------------------------------------------
     def diagnose(self, t: float, dt: float, x: np.ndarray) -> NumericalFailure:
-        """Name the time, line, element and likely cause of a non-finite state."""
+        """Name the time, line, element and likely cause of a non-finite state (or one
+        beyond :data:`~fem_mooring.line_kernels.OVERFLOW`, whose squares overflow)."""
         s = self.system
         nc = s.cable_size
-        bad = np.flatnonzero(~np.isfinite(x[:nc].reshape(-1, 9)).all(axis=1))
+        ok = np.abs(x) < OVERFLOW  # False for NaN too
+        bad = np.flatnonzero(~ok[:nc].reshape(-1, 9).all(axis=1))
         line, elem = s.locate_node(int(bad[0])) if bad.size else (-1, -1)
         name = s.lines[line].spec.name if line >= 0 else "?"
-        if line < 0 and not np.all(np.isfinite(x[nc:])):
-            name = "body " + str(int(np.flatnonzero(~np.isfinite(x[nc:]))[0]) // 13)
+        if line < 0 and not np.all(ok[nc:]):
+            name = "body " + str(int(np.flatnonzero(~ok[nc:])[0]) // 13)
         cause = self.guard.causes(dt, self._last_good)
         slack = None
         try:
@@ -365,7 +368,8 @@ class Integrator:
             cause.append(f"line slack (min strain {slack:.2e}) before failure")
         where = name if name.startswith("body") else f"line {name!r}, element {elem}"
         return NumericalFailure(
-            f"non-finite state at t = {t:.6g} s, {where}"
+            ("non-finite" if not np.all(np.isfinite(x)) else f"overflowing (|x| ≥ {OVERFLOW:g})")
+            + f" state at t = {t:.6g} s, {where}"
             + (": " + "; ".join(cause) if cause else ""),
             time=t,
             line=name,

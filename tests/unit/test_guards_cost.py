@@ -107,6 +107,27 @@ def test_nan_is_caught_the_step_it_appears():
     assert err.value.time == pytest.approx(times[-1], rel=1e-14)
 
 
+def test_an_overflowing_state_is_caught_the_step_it_appears():
+    """A finite state so large that its squares overflow (beyond ``OVERFLOW``: a body's
+    quaternion norm would raise in the output) stops the run after that step with the
+    overflow named, not a non-finite one and not an error of the output."""
+    s, x0 = line2()
+    integ = Integrator(s, cfl=0.5)
+    k = 37
+
+    def poke(ts):
+        if integ.step_count == k - 1:  # the k-th step has just been taken
+            with ts.getSolution().localForm() as loc:
+                loc.array[5] = 1e200
+        integ._poststep(ts)
+
+    integ.ts.setPostStep(poke)
+    with pytest.raises(NumericalFailure, match=r"^overflowing \(\|x\| ≥ 1e\+150\) state"):
+        integ.run(x0, 0.0, [1.0])
+    assert integ.step_count == k
+    assert not guards.all_finite(np.array([0.0, -2e150])) and guards.all_finite(np.ones(3))
+
+
 def _stopped_at(monkeypatch, every: int) -> tuple[int, float]:
     """(step, relative growth) at which the energy guard stops Line 2 forced above its
     bound, the energy checked every ``every`` steps."""
