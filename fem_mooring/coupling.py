@@ -50,13 +50,17 @@ class CoupledSystem(CoupledJacobian):
         bodies: objects with ``rhs(t, U, forces)``, ``attachment_state(U)`` and
             ``n_attachments`` (:class:`buoy.RigidBody`).
         attachments: the :class:`Attachment` list.
-        fused: evaluate the explicit right-hand side in one compiled call
-            (:mod:`fem_mooring.backend.fused`) where it can; False keeps the Python one.
+        fused: evaluate the explicit right-hand side and the implicit residual each in
+            one compiled call (:mod:`fem_mooring.backend.fused`,
+            :mod:`fem_mooring.backend.fused_implicit`) where it can; False keeps the Python
+            ones.
 
     Attributes:
         fused: the :class:`fem_mooring.backend.fused.FusedCoupledRHS`, or None.
         fused_note: why the fused right-hand side is not used (None: it is, or it was
             not asked for).
+        fused_implicit_note: why the fused implicit residual is not used (None: it is, or
+            no implicit residual was evaluated yet).
     """
 
     STATE = 13
@@ -88,6 +92,7 @@ class CoupledSystem(CoupledJacobian):
         self.last_forces = [np.zeros((b.n_attachments, 3)) for b in self.bodies]
         self._J = None
         self.fused, self.fused_note = None, None
+        self._want_fused, self._fused_implicit, self.fused_implicit_note = fused, None, None
         if fused:
             from .backend.fused import make_fused
 
@@ -148,8 +153,28 @@ class CoupledSystem(CoupledJacobian):
 
     # -------------------------------------------------------------- implicit ----------
     def ifunction(self, t, x, xdot, out) -> None:
-        """F = [cable F | U_t − rhs_body]; NaN where a body state is not finite (the
-        integrator diagnoses it)."""
+        """F = [cable F | U_t − rhs_body]: in one compiled call (:attr:`fused_implicit`,
+        built at the first call) where it can, else :meth:`ifunction_python`."""
+        if self._fused_implicit is None:
+            self._fused_implicit, self.fused_implicit_note = False, "not requested"
+            if self._want_fused:
+                from .backend.fused_implicit import make_fused_implicit
+
+                f, self.fused_implicit_note = make_fused_implicit(self)
+                self._fused_implicit = f or False
+        if self._fused_implicit and self._fused_implicit.ifunction(t, x, xdot, out):
+            return
+        self.ifunction_python(t, x, xdot, out)
+
+    @property
+    def fused_implicit(self):
+        """The :class:`fem_mooring.backend.fused_implicit.FusedCoupledIFunction` in use
+        (None: the Python residual, or no implicit residual evaluated yet)."""
+        return self._fused_implicit or None
+
+    def ifunction_python(self, t, x, xdot, out) -> None:
+        """F = [cable F | U_t − rhs_body], body by body in Python; NaN where a body state
+        is not finite (the integrator diagnoses it)."""
         nc = self.nc
         if not bounded(x[nc:]):
             out[:] = np.nan
@@ -173,6 +198,8 @@ class CoupledSystem(CoupledJacobian):
         self.cable.prepare_step(x[: self.nc])
         if self.fused is not None:
             self.fused.refresh()
+        if self._fused_implicit:
+            self._fused_implicit.refresh()
 
     def source_eigenvalues(self, x=None):
         return self.cable.source_eigenvalues(None if x is None else x[: self.nc])

@@ -114,6 +114,19 @@ def flux_end_forces(att, fsum, end_force) -> None:
 
 
 @kernel
+def add_flux_forces(att, fsum, end_force) -> None:
+    """Add to ``end_force[j]`` the momentum components (3–5) of row ``att[j, A_FLUX]`` of
+    ``fsum`` (none where the row is −1): the force [N] a line exerts on the holder of an
+    end from the boundary flux of its implicit residual F = M u_t − R, whose facet terms
+    are those of −R (:func:`flux_end_force`); summed over the residual's parts."""
+    for j in range(att.shape[0]):
+        row = att[j, A_FLUX]
+        if row >= 0:
+            for c in range(3):
+                end_force[j, c] += fsum[row, 3 + c]
+
+
+@kernel
 def attachment_states(x, nc, bint, bflt, pos, vel) -> int:
     """Attachment positions and velocities of every body (Eqs. 16–17,
     :func:`buoy.kernels.attachment_kinematics`) into ``pos``, ``vel``; returns the first

@@ -114,7 +114,7 @@ def fused_parts(prep, x0, calls: int) -> dict[str, float]:
     prep.dynamic.rhs(0.0, x0, out)
     parts = {
         "call": lambda i: fused.loops.coupled_rhs(x0, out, *fused._args),
-        "motions": lambda i: fused._write_timed(1e-3 * i),
+        "motions": lambda i: fused.timed.write(1e-3 * i),
         "pack_all": lambda i: fused.refresh(),
     }
     res = {}

@@ -40,9 +40,14 @@ def coupled_loops():
     """The fused coupled right-hand side's module, imported from its cached copy."""
     import buoy.kernels
 
-    from .. import coupling_kernels
+    from .. import coupling_kernels, line_kernels  # line_kernels: OVERFLOW of the checks
 
-    deps = (_HERE / "loops.py", Path(coupling_kernels.__file__), Path(buoy.kernels.__file__))
+    deps = (
+        _HERE / "loops.py",
+        Path(coupling_kernels.__file__),
+        Path(buoy.kernels.__file__),
+        Path(line_kernels.__file__),
+    )
     return _cached("fem_mooring_coupled", _HERE / "coupled_loops.py", deps)
 
 

@@ -37,25 +37,102 @@ from ..ends import Force, Motion
 from ..mesh import END, START
 
 
-def make_fused(coupled) -> tuple[FusedCoupledRHS | None, str | None]:
-    """The fused right-hand side of ``coupled``, or None and the reason it is not used."""
-    cab = coupled.cable
+def body_reason(coupled) -> str | None:
+    """Why the bodies of ``coupled`` cannot be evaluated in a fused call (None: they can)."""
     if not coupled.bodies:
-        return None, "no bodies"
-    if cab.rhs_backend.name != "compiled":
-        return None, f"the cable system's backend is {cab.rhs_backend.name!r}"
+        return "no bodies"
     for i, b in enumerate(coupled.bodies):
         name = getattr(b, "name", f"body{i + 1}")
         if not isinstance(b, RigidBody):
-            return None, f"body {name!r} is not a buoy.RigidBody"
+            return f"body {name!r} is not a buoy.RigidBody"
         if type(b.fluid) not in COMPILED_FLUIDS:
-            return None, (
+            return (
                 f"body {name!r}: its fluid ({type(b.fluid).__name__}, e.g. waves) has no "
                 "compiled form"
             )
         if not b.compiled:
-            return None, f"body {name!r} is evaluated in plain Python (compiled=False)"
-    return FusedCoupledRHS(coupled), None
+            return f"body {name!r} is evaluated in plain Python (compiled=False)"
+    return None
+
+
+def make_fused(coupled) -> tuple[FusedCoupledRHS | None, str | None]:
+    """The fused right-hand side of ``coupled``, or None and the reason it is not used."""
+    if not coupled.bodies:
+        return None, "no bodies"
+    if coupled.cable.rhs_backend.name != "compiled":
+        return None, f"the cable system's backend is {coupled.cable.rhs_backend.name!r}"
+    reason = body_reason(coupled)
+    return (None, reason) if reason else (FusedCoupledRHS(coupled), None)
+
+
+def body_tables(bodies) -> tuple[np.ndarray, np.ndarray, int]:
+    """The body tables ``bint``, ``bflt`` (:mod:`fem_mooring.coupling_kernels`) and the
+    number of attachment points of all bodies."""
+    bint = np.zeros((len(bodies), ck.N_BINT), dtype=np.int64)
+    parts, off, row = [], 0, 0
+    for i, b in enumerate(bodies):
+        (model, form, fluid), consts, flow = b.kernel_arguments
+        n, nq = b.n_attachments, np.shape(consts[2])[1]
+        bint[i, : ck.B_P] = (model, form, fluid, int(b.translation_only), nq, n, row)
+        for col, a in zip(range(ck.B_P, ck.N_BINT), (*consts, flow), strict=True):
+            a = np.ascontiguousarray(a, dtype=float).ravel()
+            bint[i, col] = off
+            parts.append(a)
+            off += a.size
+        row += n
+    return bint, (np.concatenate(parts) if parts else np.zeros(1)), row
+
+
+class TimedSlots:
+    """The packed constants a fused call writes per call: the time t and the data of the
+    ends with a prescribed motion or force (not attached to a body), in every form of
+    ``forms`` (:class:`fem_mooring.backend.compiled._FormData`) that reads them; the ends
+    held by a constant motion are written once, by :meth:`refresh`."""
+
+    def __init__(self, cable, attachments, forms):
+        attached = {(a.line, a.which) for a in attachments}
+        self.forms = forms
+        self.t_slots = [(f.consts, f.slot(cable.t)) for f in forms]
+        self.t_slots = [(c, s) for c, s in self.t_slots if s >= 0]
+        self.motions, self.held, self.end_forces = [], [], []
+        for k, line in enumerate(cable.lines):
+            for w, end in enumerate(line.ends):
+                if (k, w) in attached:
+                    continue
+                if isinstance(end, Motion) and end.motion is not None:
+                    if getattr(end.motion, "constant", False):
+                        self.held.append(end)
+                        continue
+                    slots = [(f.consts, f.slot(end.position), f.slot(end.velocity)) for f in forms]
+                    self.motions.append((end.motion, slots))
+                elif isinstance(end, Force) and end.update_fn is not None:
+                    slots = [(f.consts, f.slot(end.force)) for f in forms]
+                    self.end_forces.append((end, [(c, s) for c, s in slots if s >= 0]))
+
+    def refresh(self) -> None:
+        """Pack every constant of the forms from its ``fem.Constant`` (a constant end's
+        data written first)."""
+        for end in self.held:
+            end.update(0.0)  # a constant motion: written once
+        for f in self.forms:
+            f.pack_constants()
+
+    def write(self, t: float) -> None:
+        """t and the prescribed ends' data at t into the packed constants."""
+        for c, s in self.t_slots:
+            c[s] = t
+        for motion, slots in self.motions:
+            p, v = motion(t)
+            for c, sp, sv in slots:
+                if sp >= 0:
+                    c[sp : sp + 3] = p
+                if sv >= 0:
+                    c[sv : sv + 3] = v
+        for end, slots in self.end_forces:
+            end.update(t)  # its fem.Constant too: the energy guard reads it, not updating it
+            f = end.force.value
+            for c, s in slots:
+                c[s : s + 3] = f
 
 
 class FusedCoupledRHS:
@@ -82,20 +159,8 @@ class FusedCoupledRHS:
     def _bodies(self) -> None:
         """The body tables ``bint``, ``bflt`` (:mod:`fem_mooring.coupling_kernels`)."""
         bodies = self.coupled.bodies
-        self.bint = np.zeros((len(bodies), ck.N_BINT), dtype=np.int64)
-        parts, off, row = [], 0, 0
-        for i, b in enumerate(bodies):
-            (model, form, fluid), consts, flow = b.kernel_arguments
-            n, nq = b.n_attachments, np.shape(consts[2])[1]
-            self.bint[i, : ck.B_P] = (model, form, fluid, int(b.translation_only), nq, n, row)
-            for col, a in zip(range(ck.B_P, ck.N_BINT), (*consts, flow), strict=True):
-                a = np.ascontiguousarray(a, dtype=float).ravel()
-                self.bint[i, col] = off
-                parts.append(a)
-                off += a.size
-            row += n
-        self.bflt = np.concatenate(parts) if parts else np.zeros(1)
-        self.pos, self.vel, self.forces = (np.zeros((row, 3)) for _ in range(3))
+        self.bint, self.bflt, rows = body_tables(bodies)
+        self.pos, self.vel, self.forces = (np.zeros((rows, 3)) for _ in range(3))
         starts = self.bint[:, ck.B_ROW]
         self.body_forces = [self.forces[s : s + b.n_attachments] for s, b in zip(starts, bodies)]
 
@@ -120,32 +185,10 @@ class FusedCoupledRHS:
                 fb.slot(end.position), fb.slot(end.velocity), fb.facet_row[tag],
             )  # fmt: skip
         self.end_force = np.zeros((len(self.coupled.attachments), 3))
-        self._timed_slots()
+        self.timed = TimedSlots(self.cable, self.coupled.attachments, self.forms)
         self._bal = None
         self._arguments()
         self.refresh()
-
-    def _timed_slots(self) -> None:
-        """The slots written per call: t, and the prescribed ends (not attached to a body)."""
-        attached = {(a.line, a.which) for a in self.coupled.attachments}
-        self.t_slots = [(f.consts, f.slot(self.cable.t)) for f in self.forms]
-        self.t_slots = [(c, s) for c, s in self.t_slots if s >= 0]
-        self.motions, self.held, self.end_forces = [], [], []
-        for k, line in enumerate(self.cable.lines):
-            for w, end in enumerate(line.ends):
-                if (k, w) in attached:
-                    continue
-                if isinstance(end, Motion) and end.motion is not None:
-                    if getattr(end.motion, "constant", False):
-                        self.held.append(end)
-                        continue
-                    slots = [
-                        (f.consts, f.slot(end.position), f.slot(end.velocity)) for f in self.forms
-                    ]
-                    self.motions.append((end.motion, slots))
-                elif isinstance(end, Force) and end.update_fn is not None:
-                    slots = [(f.consts, f.slot(end.force)) for f in self.forms]
-                    self.end_forces.append((end, [(c, s) for c, s in slots if s >= 0]))
 
     def _arguments(self) -> None:
         """The arguments of ``coupled_rhs`` after (x, out), in its order."""
@@ -160,12 +203,8 @@ class FusedCoupledRHS:
         )  # fmt: skip
 
     def refresh(self) -> None:
-        """Pack every constant of the forms from its ``fem.Constant`` (a constant end's
-        data written first)."""
-        for end in self.held:
-            end.update(0.0)  # a constant motion: written once
-        for f in self.forms:
-            f.pack_constants()
+        """Pack every constant of the forms from its ``fem.Constant``."""
+        self.timed.refresh()
 
     # ------------------------------------------------------------------- call ----------
     def rhs(self, t: float, x: np.ndarray, out: np.ndarray) -> bool:
@@ -173,7 +212,7 @@ class FusedCoupledRHS:
         evaluate it (a body state or quaternion not usable; nothing is then kept and the
         caller evaluates it the plain way, which names the cause)."""
         self._sync()
-        self._write_timed(t)
+        self.timed.write(t)
         be = self.backend
         be.stage()
         if be._balance() is not self._bal:
@@ -185,20 +224,3 @@ class FusedCoupledRHS:
             return False
         be.keep(x[: self.cable.size])
         return True
-
-    def _write_timed(self, t: float) -> None:
-        """t and the prescribed ends' data at t into the packed constants."""
-        for c, s in self.t_slots:
-            c[s] = t
-        for motion, slots in self.motions:
-            p, v = motion(t)
-            for c, sp, sv in slots:
-                if sp >= 0:
-                    c[sp : sp + 3] = p
-                if sv >= 0:
-                    c[sv : sv + 3] = v
-        for end, slots in self.end_forces:
-            end.update(t)  # its fem.Constant too: the energy guard reads it, not updating it
-            f = end.force.value
-            for c, s in slots:
-                c[s : s + 3] = f
