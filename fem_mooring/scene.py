@@ -88,8 +88,9 @@ class TimeSpec:
         force_cfl: run an explicit scheme above its linear stability bound (refused
             otherwise, see ``docs/stability.md``).
         jacobian_lag: implicit types keep a Jacobian (and its LU factors) for up to this
-            many steps while Newton converges in two iterations [steps]; 1 (default)
-            builds a fresh one at every Newton iteration (``docs/performance.md``).
+            many steps while Newton converges in two iterations and no cable node crossed
+            between slack and taut [steps]; 1 (default) builds a fresh one at every Newton
+            iteration (``docs/performance.md``).
         backend: how the explicit right-hand side is evaluated (:mod:`fem_mooring.backend`):
             ``"dolfinx"`` or ``"compiled"``; None (unset) takes
             :data:`fem_mooring.backend.DEFAULT`.

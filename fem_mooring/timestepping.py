@@ -75,10 +75,10 @@ class Integrator:
         options: extra PETSc options, ``{"ts_ssp_nstages": 9, ...}`` (no leading dash).
         prefix: PETSc options prefix.
         jacobian_lag: implicit types keep a Jacobian for up to this many steps while
-            Newton converges in two iterations (see :meth:`_ijacobian`). The default 1
-            builds a fresh Jacobian at every Newton iteration (PETSc's default); a lag of
-            20 was 10× faster on a coarse leg run but lost Newton convergence in the
-            slack–snap of the seed leg at Δt = 5–10 ms (docs/performance.md).
+            Newton converges in two iterations and no cable node crossed between slack
+            and taut (see :meth:`_ijacobian`). The default 1 builds a fresh Jacobian at
+            every Newton iteration (PETSc's default); measured effects of a lag on BDF and
+            Rosenbrock-W in docs/performance.md.
         force_cfl: run an explicit scheme even above its linear stability bound, which is
             refused otherwise (:class:`fem_mooring.guards.StepGuard`).
         energy_guard: stop an explicit run when the energy balance of its lines grows
@@ -179,6 +179,9 @@ class Integrator:
         self.jacobian_reuses = 0
         self._jac_step: int | None = None
         self._jac_shift = 0.0
+        self._jac_slack = None
+        #: a kept Jacobian is rebuilt when a cable node crossed between slack and taut
+        self.slack_refresh = True
         self.step_count = 0
         self._targets: list[float] = []
         self._callback = None
@@ -240,27 +243,43 @@ class Integrator:
         """Assemble the Jacobian, or keep the last one (and its LU factors) when it is fresh.
 
         The last Jacobian is kept while it is younger than ``jacobian_lag`` steps, was
-        built for the same shift ``a`` (to 1e-12) and Newton is in its first two
-        iterations of the step; a slow Newton solve (iteration ≥ 2) gets a fresh one.
-        The residual alone decides the solution: a kept Jacobian only changes how fast
-        Newton converges.
+        built for the same shift ``a`` (to 1e-12), no cable node has crossed between
+        slack and taut since (:meth:`_slack_pattern`: the law's kink, where the tangent
+        stiffness jumps) and Newton is in its first two iterations of the step; a slow
+        Newton solve (iteration ≥ 2) gets a fresh one. For BDF the residual alone decides
+        the solution (a kept Jacobian only changes how fast Newton converges); for a
+        Rosenbrock-W type (``rosw``) the Jacobian enters the step, whose order conditions
+        as a W-method hold for any matrix (docs/performance.md measures the effect).
         """
         it = ts.getSNES().getIterationNumber()
+        x = X.getArray(readonly=True)
+        slack = self._slack_pattern(x) if self.jacobian_lag > 1 else None
         fresh = (
             self.jacobian_lag <= 1
             or self._jac_step is None
             or self.step_count - self._jac_step >= self.jacobian_lag
             or abs(a - self._jac_shift) > 1e-12 * abs(a)
             or it >= 2
+            or (self._jac_slack is not None and not np.array_equal(slack, self._jac_slack))
         )
         if not fresh:
             self.jacobian_reuses += 1
             return
-        self.system.ijacobian(t, X.getArray(readonly=True), Xdot.getArray(readonly=True), a, P)
+        self.system.ijacobian(t, x, Xdot.getArray(readonly=True), a, P)
         if J != P:
             J.assemble()
-        self._jac_step, self._jac_shift = self.step_count, a
+        self._jac_step, self._jac_shift, self._jac_slack = self.step_count, a, slack
         self.jacobian_builds += 1
+
+    def _slack_pattern(self, x: np.ndarray) -> np.ndarray | None:
+        """Which cable nodes are slack (|q| ≤ 1) in the state ``x``: a kept Jacobian is
+        rebuilt when a node crossed between slack and taut since it was built (the law's
+        kink; None: not a cable state)."""
+        if not self.slack_refresh:
+            return None
+        nc = getattr(self.system, "cable_size", self.system.size)
+        q = np.asarray(x[:nc]).reshape(-1, 9)[:, 6:9]
+        return np.einsum("ij,ij->i", q, q) <= 1.0
 
     def _prestep(self, ts):
         t = ts.getTime()
