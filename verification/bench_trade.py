@@ -60,7 +60,22 @@ CONFIGS = [
     # (PETSc -ts_max_snes_failures -1): without it BDF stops in the first slack-snap
     {"degree": 4, "n1": 3, "n2": 5, "ts": "bdf", "dt": 0.02, "retry": True},
     {"degree": 4, "n1": 3, "n2": 5, "ts": "bdf", "dt": 0.01, "retry": True},
+    # BDF with its Newton aids: the ramped rate term and a kept Jacobian (rebuilt where a
+    # node crosses between slack and taut)
+    {"degree": 4, "n1": 3, "n2": 5, "ts": "bdf", "dt": 0.02, "lag": 20, "ramp": 1e-4},
+    # Rosenbrock-W ra34pw2 (one linear solve per stage, no Newton) with a kept Jacobian
+    {"degree": 4, "n1": 2, "n2": 4, "ts": "rosw", "dt": 0.01, "lag": 20},
+    {"degree": 4, "n1": 3, "n2": 5, "ts": "rosw", "dt": 0.01, "lag": 20},
+    {"degree": 4, "n1": 5, "n2": 10, "ts": "rosw", "dt": 0.01, "lag": 20},
 ]
+#: the Rosenbrock-W tableau of the ``rosw`` rows (docs/performance.md "Implicit schemes")
+ROSW_TYPE = "ra34pw2"
+#: the plot's families of fem_mooring rows, by TS type
+FAMILIES = {
+    "ssp": "fem_mooring explicit",
+    "bdf": "fem_mooring BDF2",
+    "rosw": "fem_mooring Rosenbrock-W",
+}
 #: ``--quick``: a smoke run of the whole harness (3 periods, 1 analysed cycle, coarse
 #: reference); its numbers say nothing about accuracy.
 QUICK = {
@@ -94,7 +109,9 @@ FULL.update(md_segments=MD_SEGMENTS, md_fractions=MD_DT_FRACTIONS, md_reference=
 def label(cfg: dict) -> str:
     step = f"CFL {cfg['cfl']}" if "cfl" in cfg else f"dt {cfg['dt']} s"
     retry = " retry" if cfg.get("retry") else ""
-    return f"P{cfg['degree']} N{cfg['n1']}/{cfg['n2']} {cfg['ts']}{retry} {step}"
+    lag = f" lag {cfg['lag']}" if cfg.get("lag", 1) > 1 else ""
+    ramp = f" ramp {cfg['ramp']:g}" if cfg.get("ramp") else ""
+    return f"P{cfg['degree']} N{cfg['n1']}/{cfg['n2']} {cfg['ts']}{retry}{lag}{ramp} {step}"
 
 
 def overrides(cfg: dict, period: float, extra: list[str] = ()) -> list[str]:
@@ -112,6 +129,12 @@ def overrides(cfg: dict, period: float, extra: list[str] = ()) -> list[str]:
         sets.append(f"time.dt={cfg['dt']}")
     if cfg.get("retry"):
         sets.append("time.petsc.ts_max_snes_failures=-1")
+    if cfg["ts"] == "rosw":
+        sets.append(f"time.petsc.ts_rosw_type={ROSW_TYPE!r}")
+    if cfg.get("lag", 1) > 1:
+        sets.append(f"time.jacobian_lag={cfg['lag']}")
+    if cfg.get("ramp"):
+        sets.append(f"time.slack_ramp={cfg['ramp']}")
     return sets
 
 
@@ -222,7 +245,7 @@ def study(
             continue
         r = run_ours(cfg, period, repeats, extra)
         r.update(code="fem_mooring", label=label(cfg), config=cfg)
-        r["family"] = "fem_mooring explicit" if cfg["ts"] == "ssp" else "fem_mooring implicit"
+        r["family"] = FAMILIES.get(cfg["ts"], f"fem_mooring {cfg['ts']}")
         if "failure" not in r:
             r["error"] = errors(r, ref)
         log(f"  {r['label']}: {_fmt(r)}")

@@ -87,3 +87,22 @@ def test_resume_runs_only_the_missing_configurations(monkeypatch):
     assert calls == [bt.label(b)]  # no reference, no check, no repeat of a
     assert [r["label"] for r in again["fem_mooring"]] == [bt.label(a), bt.label(b)]
     assert again["moordyn"] == [md_row]
+
+
+def test_rosenbrock_and_aided_bdf_rows_load_as_scenes():
+    """The lag, ramp and Rosenbrock-W rows set fields the scene accepts, and their labels
+    name what differs."""
+    from fem_mooring import scene as scene_mod
+
+    rows = [c for c in bt.CONFIGS if c["ts"] == "rosw" or c.get("lag", 1) > 1]
+    assert {c["ts"] for c in rows} == {"rosw", "bdf"}
+    for cfg in rows:
+        sets = bt.overrides(cfg, 5.0)
+        sc = scene_mod.load(bt.SCENE, sets)
+        assert sc.time.ts_type == cfg["ts"] and sc.time.jacobian_lag == cfg["lag"]
+        assert f"lag {cfg['lag']}" in bt.label(cfg)
+        if cfg["ts"] == "rosw":
+            assert sc.time.petsc["ts_rosw_type"] == bt.ROSW_TYPE
+        if cfg.get("ramp"):
+            assert sc.time.slack_ramp == cfg["ramp"] and "ramp" in bt.label(cfg)
+    assert len({bt.label(c) for c in bt.CONFIGS}) == len(bt.CONFIGS)
