@@ -199,18 +199,23 @@ def lu_cost(prep, x0: np.ndarray, orderings: list[str], calls: int = 200) -> lis
 
 def cable_parts(preps: dict, x0: np.ndarray, calls: int = 200) -> list[dict]:
     """Per backend, wall and CPU time [s] of the cable system's own Jacobian (into its own
-    matrix, assembled) and residual at the static state, ``calls`` calls each."""
+    matrix, assembled) and residual at the static state, and of the coupled residual (the
+    fused call where the backend has one, and the Python path), ``calls`` calls each."""
     out = []
     for backend, prep in preps.items():
-        s = prep.system
-        prep.dynamic.set_end_data(x0)
+        s, dyn = prep.system, prep.dynamic
+        dyn.set_end_data(x0)
         ib = s.implicit_backend
         xc, zero = x0[: s.size], np.zeros(s.size)
         A, F = ib.create_matrix(), np.zeros(s.size)
-        rec = {"backend": backend}
+        Fc, zc = np.zeros(dyn.size), np.zeros(dyn.size)
+        dyn.ifunction(0.0, x0, zc, Fc)  # decides (and builds) the fused residual
+        rec = {"backend": backend, "fused": getattr(dyn, "fused_implicit", None) is not None}
         for name, call in (
             ("cable_jacobian", lambda: ib.ijacobian(xc, zero, 75.0, A)),
             ("cable_ifunction", lambda: ib.ifunction(xc, zero, F)),
+            ("coupled_ifunction", lambda: dyn.ifunction(0.0, x0, zc, Fc)),
+            ("coupled_ifunction_python", lambda: dyn.ifunction_python(0.0, x0, zc, Fc)),
         ):
             call()
             t0 = _clock()
@@ -255,14 +260,16 @@ def main(argv=None) -> int:
     preps = {b: build(b, None, a.set) for b in a.backends.split(",")}
     x0 = runner.initial_state(preps["compiled"], log=lambda *a: None)
     parts = cable_parts(preps, x0)
-    print("| backend | cable Jacobian wall [µs] | CPU [µs] | cable residual wall [µs] | CPU [µs] |")
+    names = ("cable_jacobian", "cable_ifunction", "coupled_ifunction", "coupled_ifunction_python")
+    print(
+        "| backend | cable Jacobian | cable residual | coupled residual (fused where used) "
+        "| coupled residual, Python path |  (wall / CPU [µs])"
+    )
     print("|---|---|---|---|---|")
     for r in parts:
-        print(
-            f"| {r['backend']} | {r['cable_jacobian_wall'] * 1e6:.0f} | "
-            f"{r['cable_jacobian_cpu'] * 1e6:.0f} | {r['cable_ifunction_wall'] * 1e6:.0f} | "
-            f"{r['cable_ifunction_cpu'] * 1e6:.0f} |"
-        )
+        cells = [f"{r[n + '_wall'] * 1e6:.0f} / {r[n + '_cpu'] * 1e6:.0f}" for n in names]
+        fused = "" if r["fused"] else " (Python)"
+        print(f"| {r['backend']} | {cells[0]} | {cells[1]} | {cells[2]}{fused} | {cells[3]} |")
     prep = preps["compiled"]
     orders = ["default", *filter(None, a.orderings.split(","))]
     lus = lu_cost(prep, x0, orders)

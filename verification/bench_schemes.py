@@ -42,6 +42,15 @@ SCHEMES = {
     "bdf3": ("bdf", [RAMP, "time.petsc.ts_bdf_order=3"]),
     "bdf4": ("bdf", [RAMP, "time.petsc.ts_bdf_order=4"]),
     "rosw-ra34pw2": ("rosw", ["time.petsc.ts_rosw_type='ra34pw2'"]),
+    # a kept Jacobian (rebuilt where a node crosses between slack and taut): BDF2 with its
+    # Newton aids, Rosenbrock-W as a W-method with an older Jacobian
+    "bdf2-lag20": ("bdf", [RAMP, "time.jacobian_lag=20"]),
+    "rosw-ra34pw2-lag5": ("rosw", ["time.petsc.ts_rosw_type='ra34pw2'", "time.jacobian_lag=5"]),
+    "rosw-ra34pw2-lag20": ("rosw", ["time.petsc.ts_rosw_type='ra34pw2'", "time.jacobian_lag=20"]),
+    "rosw-ra34pw2-lag100": (
+        "rosw",
+        ["time.petsc.ts_rosw_type='ra34pw2'", "time.jacobian_lag=100"],
+    ),
 }
 #: fixed steps [s] per scheme; the scene's output interval (20 ms) caps every step
 STEPS = {
@@ -49,6 +58,10 @@ STEPS = {
     "bdf3": (0.02, 0.01),
     "bdf4": (0.02,),
     "rosw-ra34pw2": (0.02, 0.01, 0.005),
+    "bdf2-lag20": (0.02,),
+    "rosw-ra34pw2-lag5": (0.01,),
+    "rosw-ra34pw2-lag20": (0.01, 0.005),
+    "rosw-ra34pw2-lag100": (0.01,),
 }
 
 
