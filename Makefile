@@ -16,8 +16,15 @@ $(STAMP): pyproject.toml scripts/setup.sh
 peers: setup
 	$(PY) -m pip install -q --disable-pip-version-check -c $(VENV)/constraints.txt -e ".[peers]"
 
+# The seed leg in the cheapest configuration of the work-precision study that meets 0.5 %
+# on every quantity (docs/performance.md): P = 4 on 3 + 5 elements, Rosenbrock-W ra34pw2
+# at 10 ms with a kept Jacobian. DEMO_SETS= runs the scene as written (the paper's mesh,
+# SSP-RK3 at CFL 0.5).
+DEMO_SETS ?= --set lines.line1.elements=3 --set lines.line2.elements=5 \
+	--set time.ts_type=rosw --set "time.petsc.ts_rosw_type='ra34pw2'" --set time.dt=0.01 \
+	--set time.jacobian_lag=20
 demo: setup
-	$(PY) -m fem_mooring run cases/leg_D0_cyclic.toml --out $(OUT)/demo
+	$(PY) -m fem_mooring run cases/leg_D0_cyclic.toml --out $(OUT)/demo $(DEMO_SETS)
 
 # The literate demos (demos/) at full size, rendered to docs/demos/*.md with their figures.
 demos: setup

@@ -80,8 +80,7 @@ class CableQueries:
 
     def end_values(self, k: int, which: int, x: np.ndarray | None = None) -> np.ndarray:
         """Trace of (r, v, q) at s = 0 (which=0) or s = L (which=1) of line k."""
-        vals = self.line_values(k, x)
-        cell = vals[0] if which == 0 else vals[-1]
+        cell = self.nodal(x)[self.line_nodes[k][0 if which == 0 else -1]]  # the end element
         return self.lines[k].end_weights[which] @ cell
 
     def strain(self, k: int, x: np.ndarray | None = None) -> np.ndarray:
@@ -102,12 +101,8 @@ class CableQueries:
         epsdot = 0.0
         xi = self.end_damping(k, which)
         if xi:
-            qd = (
-                self.lines[k].end_weights[which]
-                @ (self.udot.x.array.reshape(-1, 9)[self.line_nodes[k]][0 if which == 0 else -1])[
-                    :, 6:9
-                ]
-            )
+            cell = self.line_nodes[k][0 if which == 0 else -1]  # the end element's nodes
+            qd = self.lines[k].end_weights[which] @ self.udot.x.array.reshape(-1, 9)[cell, 6:9]
             epsdot = float(q @ qd / np.linalg.norm(q))
         if eps <= 0.0:
             return 0.0

@@ -247,9 +247,10 @@ class Integrator:
         slack and taut since (:meth:`_slack_pattern`: the law's kink, where the tangent
         stiffness jumps) and Newton is in its first two iterations of the step; a slow
         Newton solve (iteration ≥ 2) gets a fresh one. For BDF the residual alone decides
-        the solution (a kept Jacobian only changes how fast Newton converges); for a
-        Rosenbrock-W type (``rosw``) the Jacobian enters the step, whose order conditions
-        as a W-method hold for any matrix (docs/performance.md measures the effect).
+        the solution (a kept Jacobian only changes how fast Newton converges); a
+        Rosenbrock-W type (``rosw``, a W-method: its order holds with an approximate
+        Jacobian) takes the matrix into its stages, so the answer changes within the
+        scheme's error (docs/performance.md measures it).
         """
         it = ts.getSNES().getIterationNumber()
         x = X.getArray(readonly=True)
