@@ -372,8 +372,9 @@ def _bench_scale(bs, common) -> None:
     s.add_argument(
         "--backend",
         choices=("dolfinx", "compiled"),
-        default="dolfinx",
-        help="the right-hand side's evaluation (time.backend), e.g. --backend compiled",
+        default="compiled",
+        help="the right-hand side's evaluation (time.backend; default the project's "
+        "default, compiled), e.g. --backend dolfinx",
     )
     s.add_argument("--repeats", type=int, default=3, help="timed runs per k, e.g. --repeats 3")
     s.add_argument(

@@ -16,7 +16,7 @@ Each record holds ``legs``, ``dofs`` (the size of the integrated state), ``steps
 time), and, untimed in the steps, ``build_s`` (the system, bodies and integrator) and
 ``statics_s`` (the shared one-leg statics plus the tiling).
 
-Usage: ``fem-mooring bench scale [--legs 1,4,16,64] [--steps 200] [--backend dolfinx]
+Usage: ``fem-mooring bench scale [--legs 1,4,16,64] [--steps 200] [--backend compiled]
 [--repeats 3] [--json PATH]``.
 """
 
@@ -37,7 +37,7 @@ except ImportError:  # running from a source checkout without installation
     sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from fem_mooring import runner
-from fem_mooring.backend import BACKENDS
+from fem_mooring.backend import BACKENDS, DEFAULT
 from fem_mooring.errors import NumericalFailure, SceneError
 from fem_mooring.output import write_json
 from fem_mooring.replicate import replicate, tile_state
@@ -225,7 +225,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--legs", default=LEGS)
     ap.add_argument("--steps", type=int, default=STEPS)
     ap.add_argument("--repeats", type=int, default=REPEATS)
-    ap.add_argument("--backend", choices=BACKENDS, default="dolfinx")
+    ap.add_argument("--backend", choices=BACKENDS, default=DEFAULT)
     ap.add_argument("--json", type=Path, default=None)
     args = ap.parse_args(argv)
     legs = parse_legs(args.legs)
