@@ -348,8 +348,14 @@ def newton_note(ts, dt: float) -> str:
     r = snes.getConvergedReason()
     if r >= 0:
         return ""
+    name = reason_name(r, PETSc.SNES.ConvergedReason)
+    if ts.getType() == PETSc.TS.Type.ROSW:  # linearly implicit: one linear solve per stage
+        return (
+            f"; a stage's linear solve failed ({name}), step {dt:.3g} s: the step "
+            "linearises the snap badly, try a smaller time.dt"
+        )
     return (
-        f"; Newton lost convergence: {reason_name(r, PETSc.SNES.ConvergedReason)} after "
+        f"; Newton lost convergence: {name} after "
         f"{snes.getIterationNumber()} iterations, |F| = {snes.getFunctionNorm():.3g}, "
         f"step {dt:.3g} s"
     )

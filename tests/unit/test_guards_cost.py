@@ -219,3 +219,25 @@ def test_post_step_call_compiled_plain_and_separate_calls_agree(balanced):
         assert lim == d.step_limits(x, 0.7)
         assert np.array_equal(pw, p_ref)
         assert np.array_equal(w, w0 + ((1.0 - theta) * pw0 + theta * p_ref) * h)
+
+
+@pytest.mark.parametrize(
+    "ts_type, expected",
+    [("rosw", "a stage's linear solve failed (DIVERGED_LINEAR_SOLVE)"), ("bdf", "Newton lost")],
+)
+def test_the_failed_solve_is_named_for_the_scheme(ts_type, expected):
+    """A linearly implicit type (Rosenbrock-W) has no Newton iteration to name."""
+    from petsc4py import PETSc
+
+    class _Snes:
+        getConvergedReason = staticmethod(lambda: PETSc.SNES.ConvergedReason.DIVERGED_LINEAR_SOLVE)
+        getIterationNumber = staticmethod(lambda: 1)
+        getFunctionNorm = staticmethod(lambda: 2.0)
+
+    class _TS:
+        getSNES = staticmethod(lambda: _Snes())
+        getType = staticmethod(lambda: ts_type)
+
+    note = guards.newton_note(_TS(), 0.02)
+    assert expected in note and "0.02 s" in note
+    assert ("Newton" in note) == (ts_type == "bdf")
