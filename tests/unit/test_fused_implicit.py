@@ -104,6 +104,18 @@ def test_fused_implicit_with_a_current_and_the_slack_ramp(extra):
         check(fused, python, t, x, xd)
 
 
+def test_fused_implicit_with_shock_capturing():
+    """The artificial viscosity (a coefficient updated before each step) reaches the call."""
+    sc = scene("circle", "compiled", ['discretisation.limiter="viscosity"'])
+    cab = build_system(sc)
+    assert cab.shock is not None
+    fused, python = coupled(cab, sc, True, True), coupled(cab, sc, True, False)
+    for t, x, xd in random_states(sc, fused, 3, seed=43):
+        fused.prepare_step(x)  # the viscosity of the state
+        assert np.any(cab.shock.nu.x.array)
+        check(fused, python, t, x, xd)
+
+
 def test_fused_implicit_with_two_bodies():
     """Two copies of the leg (two bodies, four attachments) with different drag models."""
     sc = replicate(scene("circle", "compiled"), 2)
