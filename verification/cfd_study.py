@@ -16,6 +16,7 @@ import sys
 from pathlib import Path
 
 from fem_mooring.cfd import coefficients, driver, results
+from fem_mooring.cfd.mesh import with_motion_speed
 from fem_mooring.cfd.options import CaseOptions
 from fem_mooring.cfd.trajectory import sinusoid, towing
 
@@ -43,6 +44,7 @@ def surge(
         max_dt=period / 200,
         write_interval=period / 2,
     )
+    opts = with_motion_speed(opts, traj)
     s = driver.execute(
         out,
         opts,
@@ -85,6 +87,7 @@ def drag(
         max_dt=0.02 * unit,
         write_interval=duration / 4,
     )
+    opts = with_motion_speed(opts, traj)
     s = driver.execute(out, opts, traj, nice=nice, progress=progress)
     cyl = opts.cylinder
     cd, sd = coefficients.steady_drag(

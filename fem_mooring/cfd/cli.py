@@ -159,7 +159,9 @@ def options(args, traj, end: float, max_dt: float):
         if not sep:
             raise SceneError("--set", f"must be KEY=VALUE; got {item!r}")
         values[key.strip()] = val.strip()
-    return CaseOptions.from_mapping(values)
+    from .mesh import with_motion_speed
+
+    return with_motion_speed(CaseOptions.from_mapping(values), traj, given="speed" in values)
 
 
 def run(args) -> int:
@@ -204,6 +206,9 @@ def run(args) -> int:
         extra = ", " + ", ".join(
             f"{k.upper()} {fit[k]:.3f}" for k in ("c_m1", "c_m2", "c_d1", "c_d2")
         )
+    lay = s.get("layers")
+    if lay:
+        extra = f", layers {lay['layers']:g} of {lay['requested']} kept" + extra
     print(
         f"{args.out}: {s['cells']} cells, y+ max {_num(s['yplus_max'])}{extra}; pimpleFoam "
         f"{pf.get('wall_s', 0):.0f} s wall, {pf.get('cpu_s', 0):.0f} s CPU; summary.json"

@@ -2,8 +2,8 @@
 
 The run folder keeps ``fem_mooring_case.json`` (options, domain, the table's hash); a
 second call with the same inputs resumes, with different inputs it refuses. The summary
-(``summary.json``: cells, y+, cost, fitted coefficients of a forced oscillation) and the
-loads (``loads.npz``) are written only once pimpleFoam has reached the end time.
+(``summary.json``: cells, the layers asked for and kept, y+, cost, fitted coefficients) and
+the loads (``loads.npz``) are written only once pimpleFoam has reached the end time.
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ import numpy as np
 
 from ..errors import SceneError
 from . import case as case_mod
-from . import coefficients, results, run
+from . import coefficients, mesh, results, run
 from .options import CaseOptions
 from .trajectory import Trajectory, format_table
 
@@ -81,6 +81,7 @@ def execute(
         viscous_force=loads.viscous_force,
     )
     yp = results.read_yplus(out)
+    spec = mesh.layer_spec(opts)
     summary = {
         "buoy": opts.buoy,
         "mesh": opts.mesh,
@@ -92,6 +93,8 @@ def execute(
         "steps": int(len(loads.time)),
         "yplus_max": float(yp[:, 2].max()) if len(yp) else None,
         "yplus_mean": float(yp[:, 3].mean()) if len(yp) else None,
+        "layer_spec": spec.to_dict() if spec is not None else None,
+        "layers": results.read_layers(out / "log.snappyHexMesh"),
         "cost": json.loads((out / "cost.json").read_text()),
     }
     if fit_window is not None:

@@ -4,10 +4,16 @@ The box is centred on the body's start position, the body's centre at the origin
 x (the leg's plane, the surge direction) it extends ``amplitude + upstream D`` either side;
 along y and z ``lateral D`` (docs/cfd.md gives the sizes and the blockage). The whole mesh
 follows the body, so these distances hold at every time.
+
+The prismatic layers on the body are sized for the motion (:func:`layer_spec`): the first
+layer from a target y+ at the largest speed of a body point, through a flat-plate
+skin-friction estimate; as many layers, growing by ``layer_expansion``, as it takes to
+reach half the cell outside them.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -41,14 +47,29 @@ class Domain:
         return frontal_area / float(self.size[1] * self.size[2])
 
 
+def reach(cyl) -> float:
+    """Distance of the cylinder's farthest point (a rim) from its centre [m]."""
+    return 0.5 * math.hypot(cyl.diameter, cyl.height)
+
+
+def with_motion_speed(opts: CaseOptions, traj, given: bool = False) -> CaseOptions:
+    """``opts`` with ``speed`` the largest speed of a body point along ``traj`` [m/s]
+    (:meth:`Trajectory.largest_speed` within :func:`reach`), the design speed of
+    :func:`layer_spec`, unless it was ``given``."""
+    if given:
+        return opts
+    speed = traj.largest_speed(reach(opts.cylinder))
+    return dataclasses.replace(opts, speed=max(speed, 1e-3))
+
+
 def domain(opts: CaseOptions) -> Domain:
     """The box for the options (sizes in diameters D of the buoy, paper Table 2)."""
     cyl, lv = opts.cylinder, opts.level
-    d, reach = cyl.diameter, 0.5 * math.hypot(cyl.diameter, cyl.height)
+    d, rim = cyl.diameter, reach(cyl)
     half = np.array([opts.amplitude + opts.upstream * d, opts.lateral * d, opts.lateral * d])
     cells = tuple(max(2, int(math.ceil(2 * h / lv.cell))) for h in half)
     half = 0.5 * lv.cell * np.array(cells)  # cubic background cells
-    region = np.array([opts.amplitude + reach + d, reach + 0.5 * d, reach + 0.5 * d])
+    region = np.array([opts.amplitude + rim + d, rim + 0.5 * d, rim + 0.5 * d])
     region = np.minimum(region, 0.9 * half)
     return Domain(tuple(-half), tuple(half), cells, tuple(-region), tuple(region))
 
@@ -84,6 +105,111 @@ def block_mesh_dict(dom: Domain) -> dict:
     }
 
 
+#: Thickness of the outermost layer over the cell size at the body [-] (the transition to the
+#: refined cells; the value the levels used as ``finalLayerThickness`` before).
+FINAL_LAYER_FRACTION = 0.5
+#: Most layers :func:`layer_spec` gives; a target that needs more is refused.
+MAX_LAYERS = 30
+
+
+def skin_friction(reynolds: float) -> float:
+    """Local skin-friction coefficient of a turbulent flat plate [-].
+
+    Schlichting's empirical fit, ``c_f = (2 log10 Re_x - 0.65)^-2.3`` for Re_x < 1e9
+    (H. Schlichting, *Boundary-Layer Theory*, 7th ed., McGraw-Hill 1979, Ch. XXI, Eq. 21.12;
+    the estimate behind the usual first-cell-height calculators). It is the standard
+    a-priori estimate of the wall shear for sizing a first cell, not the shear on a bluff
+    body: the flow accelerated around the rims shears more, the stagnation region less.
+
+    Args:
+        reynolds: Re_x = U x / nu [-], at least 1e3 (where the fit stays positive and finite).
+    """
+    re_x = max(float(reynolds), 1e3)
+    return (2.0 * math.log10(re_x) - 0.65) ** -2.3
+
+
+@dataclass(frozen=True)
+class LayerSpec:
+    """The prismatic layers on the body (``addLayersControls`` with absolute sizes).
+
+    Attributes:
+        layers: number of layers.  first: thickness of the layer on the wall [m].
+        expansion: growth ratio [-].  final: thickness of the outermost layer [m].
+        total: thickness of all layers [m].  speed: the design speed [m/s].
+        reynolds: U D / nu [-].  cf: skin friction of :func:`skin_friction` [-].
+        u_tau: friction velocity U sqrt(c_f / 2) [m/s].
+        yplus: the estimate u_tau (first / 2) / nu at the first cell centre [-].
+    """
+
+    layers: int
+    first: float
+    expansion: float
+    final: float
+    total: float
+    speed: float
+    reynolds: float
+    cf: float
+    u_tau: float
+    yplus: float
+
+    def to_dict(self) -> dict:
+        """Plain values, for ``summary.json``."""
+        return {k: getattr(self, k) for k in self.__dataclass_fields__}
+
+
+def layer_spec(opts: CaseOptions) -> LayerSpec | None:
+    """Layers on the body for the motion's largest speed and a target y+ (None: no layers).
+
+    With U = ``opts.speed`` (the largest speed of a body point), x = D (the diameter) and
+    nu: ``Re = U D / nu``, ``c_f`` of :func:`skin_friction`, ``u_tau = U sqrt(c_f / 2)``. The
+    first cell centre sits at half the first layer, so the first layer for the target
+    ``y+`` (``opts.yplus``) is ``t_y = 2 y+ nu / u_tau``. The layer count ``n`` is the
+    smallest, and at least the level's ``layers``, for which layers growing by
+    ``r = opts.layer_expansion`` from ``t_y`` reach the outermost thickness
+    ``t_f = FINAL_LAYER_FRACTION`` times the cell at the body: ``n = max(n_level,
+    1 + ceil(ln(t_f / t_y) / ln r))``. The first layer is then ``t_1 = t_f / r^(n-1)``, in
+    (t_y / r, t_y] when the speed sets n (the estimated y+ is between the target / r and
+    the target), thinner than t_y when the level's least count does (slow motions).
+
+    Raises:
+        SceneError: ``cfd.yplus`` when the target needs more than :data:`MAX_LAYERS`.
+    """
+    from ..errors import SceneError
+
+    lv = opts.level
+    if lv.layers <= 0:
+        return None
+    d, nu, u, r = opts.cylinder.diameter, opts.nu, opts.speed, opts.layer_expansion
+    reynolds = u * d / nu
+    cf = skin_friction(reynolds)
+    u_tau = u * math.sqrt(0.5 * cf)
+    t_y = 2.0 * opts.yplus * nu / u_tau
+    t_f = FINAL_LAYER_FRACTION * lv.body_cell
+    need = 1 + math.ceil(math.log(t_f / t_y) / math.log(r) - 1e-9) if t_y < t_f else 1
+    n = max(lv.layers, need)
+    if n > MAX_LAYERS:
+        lowest = opts.yplus * t_f / (t_y * r ** (MAX_LAYERS - 1))
+        raise SceneError(
+            "cfd.yplus",
+            f"must be in [{lowest:.3g}, 1000] [-] on mesh {opts.mesh} at {u:g} m/s "
+            f"(at most {MAX_LAYERS} layers); got {opts.yplus:g}",
+        )
+    first = t_f / r ** (n - 1)
+    total = first * (r**n - 1) / (r - 1)
+    return LayerSpec(
+        layers=n,
+        first=first,
+        expansion=r,
+        final=t_f,
+        total=total,
+        speed=u,
+        reynolds=reynolds,
+        cf=cf,
+        u_tau=u_tau,
+        yplus=0.5 * first * u_tau / nu,
+    )
+
+
 #: snappyHexMesh's quality limits (the values of OpenFOAM's caseDicts meshQualityDict).
 MESH_QUALITY = {
     "maxNonOrtho": 65,
@@ -100,19 +226,31 @@ MESH_QUALITY = {
     "minTriangleTwist": -1,
     "nSmoothScale": 4,
     "errorReduction": 0.75,
-    "relaxed": {"maxNonOrtho": 75},
+    # The limits of the layer addition (``nRelaxedIter 0``): thin layers on the rims fail
+    # the tet-quality test of thick cells and bend faces past 75 degrees; with 75 and
+    # the tet test, D0's 15 layers on M1 lost 59 % of their cells (docs/cfd.md).
+    "relaxed": {"maxNonOrtho": 80, "minTetQuality": -1e30},
 }
 
 
 def snappy_dict(opts: CaseOptions, dom: Domain) -> dict:
-    """``system/snappyHexMeshDict``: the body ``buoy`` (wall) with layers, a wake box."""
+    """``system/snappyHexMeshDict``: the body ``buoy`` (wall) with layers, a wake box.
+
+    The layers are given in absolute sizes (``relativeSizes false``): ``nSurfaceLayers``,
+    ``firstLayerThickness`` and ``expansionRatio`` of :func:`layer_spec`; ``minThickness``,
+    below which snappyHexMesh drops the layers of a face, is the first layer's thickness.
+    The layer addition checks the mesh against ``MESH_QUALITY["relaxed"]`` from its first
+    iteration (``nRelaxedIter 0``), and a face that cannot be extruded ends its layers in
+    one step (``nBufferCellsNoExtrude -1``) instead of stepping them down one per ring of
+    faces around it, which with a dozen layers removed most of them.
+    """
     lv = opts.level
     inside = np.array(dom.upper) * np.array([0.61, 0.53, 0.47])  # a point in the water
-    layers = lv.layers > 0
+    spec = layer_spec(opts)
     return {
         "castellatedMesh": True,
         "snap": True,
-        "addLayers": layers,
+        "addLayers": spec is not None,
         "geometry": {
             "buoy.stl": {"type": "triSurfaceMesh", "name": "buoy"},
             "wake": {"type": "searchableBox", "min": dom.region_lower, "max": dom.region_upper},
@@ -143,11 +281,11 @@ def snappy_dict(opts: CaseOptions, dom: Domain) -> dict:
             "multiRegionFeatureSnap": False,
         },
         "addLayersControls": {
-            "relativeSizes": True,
-            "layers": {"buoy": {"nSurfaceLayers": max(lv.layers, 1)}},
+            "relativeSizes": False,
+            "layers": {"buoy": {"nSurfaceLayers": spec.layers if spec else 1}},
             "expansionRatio": opts.layer_expansion,
-            "finalLayerThickness": 0.5,
-            "minThickness": 0.05,
+            "firstLayerThickness": spec.first if spec else 0.1 * lv.body_cell,
+            "minThickness": spec.first if spec else 0.01 * lv.body_cell,
             "nGrow": 0,
             "featureAngle": 130,
             "slipFeatureAngle": 30,
@@ -158,8 +296,9 @@ def snappy_dict(opts: CaseOptions, dom: Domain) -> dict:
             "maxFaceThicknessRatio": 0.5,
             "maxThicknessToMedialRatio": 0.3,
             "minMedialAxisAngle": 90,
-            "nBufferCellsNoExtrude": 0,
+            "nBufferCellsNoExtrude": -1,
             "nLayerIter": 50,
+            "nRelaxedIter": 0,
         },
         "meshQualityControls": MESH_QUALITY,
         "writeFlags": "()",

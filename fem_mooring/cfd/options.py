@@ -1,7 +1,9 @@
 """Typed options of a CFD case and their validation (docs/cfd.md, "Options").
 
 The mesh levels follow the spirit of the paper's Table B.6: one background cell size and
-one surface refinement level per level, from about 3e4 to 1e5 cells for buoy D0.
+one surface refinement level per level, from about 3e4 to 1e5 cells for buoy D0. The
+prismatic layers on the body are sized from the motion's largest speed and a target y+
+(``mesh.layer_spec``).
 """
 
 from __future__ import annotations
@@ -22,7 +24,8 @@ class MeshLevel:
         cell: background cell size [m].
         surface: snappyHexMesh refinement level on the body (cell / 2**surface there).
         region: refinement level of the box the body sweeps through.
-        layers: number of prismatic layers on the body (0 for none).
+        layers: least number of prismatic layers on the body (0 for none); the count
+            itself follows from the speed and the target y+ (``mesh.layer_spec``).
     """
 
     cell: float
@@ -76,6 +79,9 @@ class CaseOptions:
         lateral: half-width of the box along y and z, in diameters [-].
         n_outer: PIMPLE outer correctors per step [-].
         layer_expansion: growth ratio of the prismatic layers [-].
+        speed: largest speed of a point of the body along the motion [m/s]; with ``yplus``
+            it sizes the first layer (``mesh.layer_spec``).
+        yplus: target y+ of the first cell centre on the body at ``speed`` [-].
     """
 
     buoy: str = "D0"
@@ -91,6 +97,8 @@ class CaseOptions:
     lateral: float = 4.5
     n_outer: int = 2
     layer_expansion: float = 1.3
+    speed: float = 1.0
+    yplus: float = 100.0
 
     _RANGES = {
         "amplitude": (0.0, 50.0, "[m]"),
@@ -103,7 +111,9 @@ class CaseOptions:
         "upstream": (2.0, 50.0, "[-]"),
         "lateral": (2.0, 50.0, "[-]"),
         "n_outer": (1, 50, "[-]"),
-        "layer_expansion": (1.0, 2.0, "[-]"),
+        "layer_expansion": (1.05, 2.0, "[-]"),
+        "speed": (1e-3, 50.0, "[m/s]"),
+        "yplus": (1.0, 1000.0, "[-]"),
     }
 
     def __post_init__(self) -> None:

@@ -137,3 +137,52 @@ def read_points(path: Path) -> np.ndarray:
     if values.size != 3 * n:
         raise ValueError(f"{path}: {n} points declared, {values.size // 3} read")
     return values.reshape(n, 3)
+
+
+def read_layers(log: Path, patch: str = "buoy") -> dict | None:
+    """The layers snappyHexMesh asked for and kept on ``patch``, from its log.
+
+    snappyHexMesh prints a table of the layers it will add (``layers``, ``avg thickness[m]``
+    near-wall and overall, per patch) before the layer iterations, and one of the layers it
+    kept (``layers`` averaged over the faces, ``overall thickness`` [m] and [%] of the
+    requested) at the end.
+
+    Returns:
+        ``faces``, ``requested`` (layers), ``first_m``, ``total_m`` (requested near-wall and
+        overall thickness [m]), ``layers`` (kept, mean over the faces), ``fraction`` (kept
+        over requested layers), ``thickness_m`` and ``thickness_pct`` (kept overall
+        thickness); None when the log has no layer tables (no layers were asked for).
+    """
+    try:
+        text = Path(log).read_text(errors="replace")
+    except OSError:
+        return None
+    row = re.compile(
+        rf"^{re.escape(patch)}\s+(\d+)\s+({_NUM.pattern})\s+({_NUM.pattern})"
+        rf"\s+({_NUM.pattern})\s*$",
+        re.M,
+    )
+    asked = kept = None
+    for head in re.finditer(
+        r"^patch\s+faces\s+layers\s+(avg thickness|overall thickness)", text, re.M
+    ):
+        m = row.search(text, head.end())
+        if m is None:
+            continue
+        values = (int(m.group(1)), *(float(m.group(k)) for k in (2, 3, 4)))
+        if head.group(1) == "avg thickness":
+            asked = values
+        else:
+            kept = values
+    if asked is None or kept is None:
+        return None
+    return {
+        "faces": kept[0],
+        "requested": int(asked[1]),
+        "first_m": asked[2],
+        "total_m": asked[3],
+        "layers": kept[1],
+        "fraction": kept[1] / asked[1] if asked[1] else 0.0,
+        "thickness_m": kept[2],
+        "thickness_pct": kept[3],
+    }

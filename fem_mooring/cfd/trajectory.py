@@ -62,6 +62,19 @@ class Trajectory:
         """Largest distance of the centre from its start [m]."""
         return float(np.max(np.linalg.norm(self.displacement, axis=1)))
 
+    def largest_speed(self, reach: float) -> float:
+        """Largest speed of a body point within ``reach`` [m] of the centre [m/s].
+
+        Over each interval between samples: the centre's speed ``|d_(k+1) - d_k| / dt``
+        plus ``reach`` times the rotation rate (the angle of ``Q_(k+1) Q_k^T`` over dt),
+        the bound the rim of a body of that reach attains when the two add up.
+        """
+        dt = np.diff(self.time)
+        v = np.linalg.norm(np.diff(self.displacement, axis=0), axis=1) / dt
+        rel = np.einsum("kij,klj->kil", self.rotation[1:], self.rotation[:-1])
+        cos = np.clip(0.5 * (np.trace(rel, axis1=1, axis2=2) - 1.0), -1.0, 1.0)
+        return float(np.max(v + float(reach) * np.arccos(cos) / dt))
+
     @property
     def euler_deg(self) -> np.ndarray:
         """(n, 3) angles [deg] with ``rotation = Rx(rx) Ry(ry) Rz(rz)``."""
