@@ -29,6 +29,9 @@ from tests.helpers import cli_env
         ("layer_expansion", 3.0),
         ("end_time", -1.0),
         ("lateral", 1.0),
+        ("layer_expansion", 1.0),
+        ("speed", 0.0),
+        ("yplus", 0.5),
     ],
 )
 def test_an_option_out_of_range_names_the_field_and_its_range(field, value):
@@ -105,6 +108,123 @@ def test_the_domain_is_sized_from_the_motion_and_the_body(level):
     assert dom.upper[0] >= 1.5 + 6 * d and dom.upper[1] >= 4.5 * d and dom.upper[2] >= 4.5 * d
     assert np.allclose(dom.size / np.array(dom.cells), MESH_LEVELS[level].cell)
     assert dom.blockage(d * opts.cylinder.height) < 0.02
+
+
+def test_the_skin_friction_is_the_turbulent_flat_plates():
+    """Schlichting's fit against the 1/7-power law c_f = 0.027 Re^(-1/7) (F. M. White,
+    *Fluid Mechanics*, the turbulent flat plate), two independent estimates of the same
+    plate that agree to a few per cent where both hold."""
+    for re_x in (1e6, 3e6, 1e7):
+        assert mesh.skin_friction(re_x) == pytest.approx(0.027 * re_x ** (-1 / 7), rel=0.06)
+    assert mesh.skin_friction(1e5) > mesh.skin_friction(1e6) > mesh.skin_friction(1e7)
+
+
+def _estimated_yplus(opts, first):
+    """y+ at the first cell centre: u_tau (first / 2) / nu, u_tau = U sqrt(c_f / 2)."""
+    u = opts.speed
+    cf = mesh.skin_friction(u * opts.cylinder.diameter / opts.nu)
+    return u * math.sqrt(cf / 2) * 0.5 * first / opts.nu
+
+
+@pytest.mark.parametrize("level", ["M1", "M2", "M3"])
+@pytest.mark.parametrize("speed", [0.3, 2.0, 3.0])
+def test_the_layers_put_the_first_cell_at_the_target_yplus(level, speed):
+    opts = CaseOptions(mesh=level, speed=speed, yplus=100.0)
+    spec = mesh.layer_spec(opts)
+    r, t_f = opts.layer_expansion, mesh.FINAL_LAYER_FRACTION * MESH_LEVELS[level].body_cell
+    yp = _estimated_yplus(opts, spec.first)
+    assert 100.0 / r < yp <= 100.0 * (1 + 1e-9) and spec.yplus == pytest.approx(yp)
+    assert spec.first * r ** (spec.layers - 1) == pytest.approx(t_f)  # reaches the cells
+    assert spec.total == pytest.approx(sum(spec.first * r**k for k in range(spec.layers)))
+    assert spec.layers >= MESH_LEVELS[level].layers
+
+
+def test_faster_motions_get_thinner_first_layers_and_more_of_them():
+    specs = [mesh.layer_spec(CaseOptions(speed=u)) for u in (0.2, 0.5, 1.0, 2.0, 4.0)]
+    firsts, counts = [s.first for s in specs], [s.layers for s in specs]
+    assert all(a > b for a, b in zip(firsts, firsts[1:]))
+    assert all(a <= b for a, b in zip(counts, counts[1:])) and counts[-1] > counts[0]
+
+
+def test_a_slow_motion_keeps_the_levels_least_layer_count_below_the_target():
+    opts = CaseOptions(mesh="M1", speed=0.05, yplus=100.0)  # the towing study's speed
+    spec = mesh.layer_spec(opts)
+    assert spec.layers == MESH_LEVELS["M1"].layers
+    assert _estimated_yplus(opts, spec.first) < 100.0
+    assert mesh.layer_spec(CaseOptions(mesh="tiny", speed=2.0)) is None
+
+
+def test_a_target_that_needs_too_many_layers_is_one_error_with_the_range():
+    with pytest.raises(SceneError) as exc:
+        mesh.layer_spec(CaseOptions(mesh="M1", speed=3.0, yplus=1.0))
+    text = str(exc.value)
+    assert text.startswith("cfd.yplus: must be in [") and "M1" in text and "\n" not in text
+    lowest = float(text.split("[")[1].split(",")[0])
+    assert mesh.layer_spec(CaseOptions(mesh="M1", speed=3.0, yplus=lowest * 1.01)).layers <= 30
+
+
+def test_the_snappy_dict_asks_for_the_sized_layers(tmp_path):
+    opts = CaseOptions(mesh="M1", speed=2.0, end_time=10.0, amplitude=0.25)
+    spec = mesh.layer_spec(opts)
+    ctl = mesh.snappy_dict(opts, mesh.domain(opts))["addLayersControls"]
+    assert ctl["relativeSizes"] is False and ctl["expansionRatio"] == opts.layer_expansion
+    assert ctl["layers"]["buoy"]["nSurfaceLayers"] == spec.layers
+    assert ctl["firstLayerThickness"] == pytest.approx(spec.first)
+    case.write_case(tmp_path / "c", opts, trajectory.sinusoid(0.25, 5.0, 2.0))
+    text = (tmp_path / "c/system/snappyHexMeshDict").read_text()
+    assert f"nSurfaceLayers   {spec.layers};" in text and "relativeSizes    off;" in text
+
+
+def test_the_largest_speed_adds_the_rims_rotation_to_the_centres_speed():
+    a, period = 0.25, 5.0
+    surge = trajectory.sinusoid(a, period, 4.0, dt=period / 400)
+    assert surge.largest_speed(1.6) == pytest.approx(2 * math.pi * a / period, rel=2e-3)
+    t = np.linspace(0.0, 4.0, 801)
+    rate = 0.3  # [rad/s] about y, the centre at rest
+    rot = np.array([trajectory.axis_rotation(1, rate * x) for x in t])
+    spin = trajectory.Trajectory(t, np.zeros((len(t), 3)), rot, np.eye(3))
+    assert spin.largest_speed(1.6) == pytest.approx(rate * 1.6, rel=1e-9)
+    both = trajectory.Trajectory(t, np.column_stack([0.5 * t, 0 * t, 0 * t]), rot, np.eye(3))
+    assert both.largest_speed(1.6) == pytest.approx(0.5 + rate * 1.6, rel=1e-9)
+    opts = mesh.with_motion_speed(CaseOptions(), both)
+    assert opts.speed == pytest.approx(0.5 + rate * mesh.reach(opts.cylinder), rel=1e-9)
+    assert mesh.with_motion_speed(CaseOptions(speed=7.0), both, given=True).speed == 7.0
+
+
+#: snappyHexMesh v1912's two layer tables (asked for, kept), from the log of a mesh M1 whose
+#: layers were checked against the unrelaxed limits (docs/cfd.md).
+_SNAPPY_LOG = """
+Handling feature edges (angle < 130) ...
+
+patch faces    layers avg thickness[m]
+                     near-wall overall
+----- -----    ------ --------- -------
+buoy 1708     15     0.00143   0.239
+
+Layer addition iteration 0
+Extruding 1320 out of 1708 faces (77.28337236534%). Removed extrusion at 251 faces.
+
+patch faces    layers   overall thickness
+                       [m]       [%]
+----- -----    ------   ---       ---
+buoy 1708     1.32     0.0757    31.7
+
+Layer mesh : cells:31840  faces:100953  points:37564
+"""
+
+
+def test_the_layers_kept_are_read_from_snappyhexmeshs_log(tmp_path):
+    log = tmp_path / "log.snappyHexMesh"
+    padded = "\n".join(x + "   " if x.startswith("buoy") else x for x in _SNAPPY_LOG.split("\n"))
+    log.write_text(padded)  # snappyHexMesh pads its rows with blanks
+    got = results.read_layers(log)
+    assert got["requested"] == 15 and got["faces"] == 1708 and got["layers"] == 1.32
+    assert got["fraction"] == pytest.approx(1.32 / 15) and got["thickness_pct"] == 31.7
+    assert got["first_m"] == 0.00143 and got["total_m"] == 0.239 and got["thickness_m"] == 0.0757
+    assert results.read_layers(log, patch="other") is None
+    log.write_text(_SNAPPY_LOG.split("Layer addition")[0])  # no layers kept yet
+    assert results.read_layers(log) is None
+    assert results.read_layers(tmp_path / "missing") is None
 
 
 def test_the_case_holds_every_file_and_refuses_a_short_trajectory(tmp_path):
