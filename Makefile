@@ -61,7 +61,8 @@ compat-sid:
 
 # The prescribed-motion RANS reference (docs/cfd.md): Debian's OpenFOAM through apt when
 # missing (root), the D0 leg at T_p = 5 s, then its last 3 periods imposed in OpenFOAM on
-# the coarse mesh M1.  Resumable: run it again after an interruption.
+# the coarse mesh M1 (max Courant number 2: the motion-sized layers are thin; docs/cfd.md).
+# Resumable: run it again after an interruption.
 CFD_LEG := $(OUT)/cfd/leg_D0_T5
 cfd: setup
 	@if ! command -v pimpleFoam >/dev/null 2>&1 || [ ! -d /usr/share/openfoam/etc ]; then \
@@ -70,7 +71,7 @@ cfd: setup
 	  apt-get update -q && DEBIAN_FRONTEND=noninteractive apt-get install -y -q openfoam; fi
 	@$(PY) -c "import json,sys; sys.exit(0 if json.load(open('$(CFD_LEG)/summary.json')).get('complete') else 1)" 2>/dev/null \
 	  || $(PY) -m fem_mooring run cases/leg_D0_cyclic.toml --out $(CFD_LEG)
-	$(PY) -m fem_mooring cfd run $(CFD_LEG) --period 5 --cycles 3 --buoy D0 --mesh M1 --out $(OUT)/cfd/D0_T5_M1
+	$(PY) -m fem_mooring cfd run $(CFD_LEG) --period 5 --cycles 3 --buoy D0 --mesh M1 --set max_co=2 --out $(OUT)/cfd/D0_T5_M1
 
 clean:
 	rm -rf $(VENV) $(OUT) .pytest_cache
