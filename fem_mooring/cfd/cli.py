@@ -167,6 +167,7 @@ def options(args, traj, end: float, max_dt: float):
 def run(args) -> int:
     """Carry out ``cfd case`` or ``cfd run``; the exit code (2 bad input, 3 a tool failed)."""
     from . import driver, foam
+    from .mesh import LayerFailure
 
     if args.cfd_action == "iterate":
         from .cli_iterate import run_iterate
@@ -194,7 +195,7 @@ def run(args) -> int:
     except foam.FoamMissing as exc:
         print(f"fem-mooring: error: {exc}", file=sys.stderr)
         return 2
-    except foam.FoamFailure as exc:
+    except (foam.FoamFailure, LayerFailure) as exc:
         print(f"fem-mooring: cfd: {exc}", file=sys.stderr)
         return 3
     pf = s["cost"].get("pimpleFoam", {})

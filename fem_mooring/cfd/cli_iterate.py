@@ -49,6 +49,7 @@ def run_iterate(args) -> int:
     from ..errors import SceneError
     from . import driver, foam, iterate, trajectory
     from .cli import options
+    from .mesh import LayerFailure
 
     if args.cycles < 2 or args.period <= 0:
         raise SceneError(
@@ -79,7 +80,7 @@ def run_iterate(args) -> int:
     except foam.FoamMissing as exc:
         print(f"fem-mooring: error: {exc}", file=sys.stderr)
         return 2
-    except foam.FoamFailure as exc:
+    except (foam.FoamFailure, LayerFailure) as exc:
         print(f"fem-mooring: cfd: {exc}", file=sys.stderr)
         return 3
     word = "converged" if res["converged"] else "not converged"

@@ -70,6 +70,7 @@ def execute(
     out = Path(out)
     meta = prepare(out, opts, traj)
     cells = run.build_mesh(out, nice=nice)
+    mesh.check_layers(opts, results.read_layers(out / "log.snappyHexMesh"))
     run.solve(out, opts.end_time, nice=nice, progress=progress)
     loads = results.read_loads(out)
     np.savez(

@@ -226,11 +226,23 @@ MESH_QUALITY = {
     "minTriangleTwist": -1,
     "nSmoothScale": 4,
     "errorReduction": 0.75,
-    # The limits of the layer addition (``nRelaxedIter 0``): thin layers on the rims fail
-    # the tet-quality test of thick cells and bend faces past 75 degrees; with 75 and
-    # the tet test, D0's 15 layers on M1 lost 59 % of their cells (docs/cfd.md).
-    "relaxed": {"maxNonOrtho": 80, "minTetQuality": -1e30},
+    # The limits of the layer addition (``nRelaxedIter 0``): a dozen thin layers round the
+    # rims fail the snap stage's tet-quality, determinant, face-weight and twist tests and
+    # bend faces past 75 degrees; with those, the leg cases' layers on M1 came out at 9 %
+    # to 0 % of the requested (docs/cfd.md, "Boundary layers").
+    "relaxed": {
+        "maxNonOrtho": 80,
+        "minTetQuality": -1e30,
+        "minDeterminant": 1e-6,
+        "minFaceWeight": 0.01,
+        "minTwist": -1,
+        "minVolRatio": 0.001,
+    },
 }
+
+#: Least fraction of the requested layers snappyHexMesh must keep on the body (mean over
+#: its faces) for the case to be solved (:func:`check_layers`).
+MIN_LAYER_FRACTION = 0.9
 
 
 def snappy_dict(opts: CaseOptions, dom: Domain) -> dict:
@@ -240,9 +252,7 @@ def snappy_dict(opts: CaseOptions, dom: Domain) -> dict:
     ``firstLayerThickness`` and ``expansionRatio`` of :func:`layer_spec`; ``minThickness``,
     below which snappyHexMesh drops the layers of a face, is the first layer's thickness.
     The layer addition checks the mesh against ``MESH_QUALITY["relaxed"]`` from its first
-    iteration (``nRelaxedIter 0``), and a face that cannot be extruded ends its layers in
-    one step (``nBufferCellsNoExtrude -1``) instead of stepping them down one per ring of
-    faces around it, which with a dozen layers removed most of them.
+    iteration (``nRelaxedIter 0``).
     """
     lv = opts.level
     inside = np.array(dom.upper) * np.array([0.61, 0.53, 0.47])  # a point in the water
@@ -296,7 +306,7 @@ def snappy_dict(opts: CaseOptions, dom: Domain) -> dict:
             "maxFaceThicknessRatio": 0.5,
             "maxThicknessToMedialRatio": 0.3,
             "minMedialAxisAngle": 90,
-            "nBufferCellsNoExtrude": -1,
+            "nBufferCellsNoExtrude": 0,
             "nLayerIter": 50,
             "nRelaxedIter": 0,
         },
@@ -304,3 +314,33 @@ def snappy_dict(opts: CaseOptions, dom: Domain) -> dict:
         "writeFlags": "()",
         "mergeTolerance": 1e-6,
     }
+
+
+def check_layers(opts: CaseOptions, kept: dict | None) -> None:
+    """Stop when snappyHexMesh kept too few of the layers :func:`layer_spec` asked for.
+
+    Args:
+        kept: :func:`results.read_layers` of the case's ``log.snappyHexMesh``.
+    Raises:
+        LayerFailure: fewer than :data:`MIN_LAYER_FRACTION` of the layers kept (or no layer
+            table in the log although layers were asked for).
+    """
+    spec = layer_spec(opts)
+    if spec is None:
+        return
+    if kept is None:
+        raise LayerFailure(
+            f"snappyHexMesh reported no layers on the body (asked for {spec.layers}); "
+            "see log.snappyHexMesh"
+        )
+    if kept["fraction"] < MIN_LAYER_FRACTION:
+        raise LayerFailure(
+            f"snappyHexMesh kept {kept['layers']:g} of {kept['requested']} layers on the body "
+            f"({100 * kept['fraction']:.0f} %, at least {100 * MIN_LAYER_FRACTION:.0f} % "
+            "needed for the wall functions' y+); see log.snappyHexMesh, or change "
+            "cfd.yplus or cfd.layer_expansion in another folder"
+        )
+
+
+class LayerFailure(RuntimeError):
+    """The mesh lacks the boundary layers the case asked for."""

@@ -227,6 +227,17 @@ def test_the_layers_kept_are_read_from_snappyhexmeshs_log(tmp_path):
     assert results.read_layers(tmp_path / "missing") is None
 
 
+def test_a_mesh_that_lost_its_layers_is_not_solved(tmp_path):
+    opts = CaseOptions(mesh="M1", speed=2.0)
+    n = mesh.layer_spec(opts).layers
+    full = {"requested": n, "layers": float(n), "fraction": 1.0}
+    mesh.check_layers(opts, full)
+    mesh.check_layers(CaseOptions(mesh="tiny"), None)  # no layers asked for
+    for kept in ({**full, "layers": 0.0, "fraction": 0.0}, {**full, "fraction": 0.85}, None):
+        with pytest.raises(mesh.LayerFailure, match="snappyHexMesh .* see log.snappyHexMesh"):
+            mesh.check_layers(opts, kept)
+
+
 def test_the_case_holds_every_file_and_refuses_a_short_trajectory(tmp_path):
     traj = trajectory.sinusoid(0.25, 5.0, 2.0)
     opts = CaseOptions(mesh="tiny", amplitude=0.25, end_time=10.0)
