@@ -116,8 +116,9 @@ def skin_friction(reynolds: float) -> float:
     """Local skin-friction coefficient of a turbulent flat plate [-].
 
     Schlichting's empirical fit, ``c_f = (2 log10 Re_x - 0.65)^-2.3`` for Re_x < 1e9
-    (H. Schlichting, *Boundary-Layer Theory*, 7th ed., McGraw-Hill 1979, Ch. XXI, Eq. 21.12;
-    the estimate behind the usual first-cell-height calculators). It is the standard
+    (H. Schlichting, *Boundary-Layer Theory*, 7th ed., McGraw-Hill 1979, the turbulent
+    smooth flat plate at zero incidence; the estimate behind the usual first-cell-height
+    calculators). It is the standard
     a-priori estimate of the wall shear for sizing a first cell, not the shear on a bluff
     body: the flow accelerated around the rims shears more, the stagnation region less.
 
@@ -228,8 +229,8 @@ MESH_QUALITY = {
     "errorReduction": 0.75,
     # The limits of the layer addition (``nRelaxedIter 0``): a dozen thin layers round the
     # rims fail the snap stage's tet-quality, determinant, face-weight and twist tests and
-    # bend faces past 75 degrees; with those, the leg cases' layers on M1 came out at 9 %
-    # to 0 % of the requested (docs/cfd.md, "Boundary layers").
+    # bend faces past 75 degrees; docs/cfd.md ("Boundary layers") gives the layers kept on
+    # the leg cases on M1 with the snap stage's limits (9 %) and with partly relaxed ones.
     "relaxed": {
         "maxNonOrtho": 80,
         "minTetQuality": -1e30,
