@@ -159,12 +159,15 @@ def options(args, traj, end: float, max_dt: float):
         if not sep:
             raise SceneError("--set", f"must be KEY=VALUE; got {item!r}")
         values[key.strip()] = val.strip()
-    return CaseOptions.from_mapping(values)
+    from .mesh import with_motion_speed
+
+    return with_motion_speed(CaseOptions.from_mapping(values), traj, given="speed" in values)
 
 
 def run(args) -> int:
     """Carry out ``cfd case`` or ``cfd run``; the exit code (2 bad input, 3 a tool failed)."""
     from . import driver, foam
+    from .mesh import LayerFailure
 
     if args.cfd_action == "iterate":
         from .cli_iterate import run_iterate
@@ -192,7 +195,7 @@ def run(args) -> int:
     except foam.FoamMissing as exc:
         print(f"fem-mooring: error: {exc}", file=sys.stderr)
         return 2
-    except foam.FoamFailure as exc:
+    except (foam.FoamFailure, LayerFailure) as exc:
         print(f"fem-mooring: cfd: {exc}", file=sys.stderr)
         return 3
     pf = s["cost"].get("pimpleFoam", {})
@@ -204,6 +207,9 @@ def run(args) -> int:
         extra = ", " + ", ".join(
             f"{k.upper()} {fit[k]:.3f}" for k in ("c_m1", "c_m2", "c_d1", "c_d2")
         )
+    lay = s.get("layers")
+    if lay:
+        extra = f", layers {lay['layers']:g} of {lay['requested']} kept" + extra
     print(
         f"{args.out}: {s['cells']} cells, y+ max {_num(s['yplus_max'])}{extra}; pimpleFoam "
         f"{pf.get('wall_s', 0):.0f} s wall, {pf.get('cpu_s', 0):.0f} s CPU; summary.json"
