@@ -115,7 +115,7 @@ def fused_parts(prep, x0, calls: int) -> dict[str, float]:
     parts = {
         "call": lambda i: fused.loops.coupled_rhs(x0, out, *fused._args),
         "motions": lambda i: fused.timed.write(1e-3 * i),
-        "pack_all": lambda i: fused.refresh(),
+        "pack_all": lambda i: (fused.refresh(), fused._pack()),
     }
     res = {}
     for name, f in parts.items():

@@ -8,8 +8,9 @@ each body's right-hand side.  :class:`FusedCoupledRHS` does all of that in one c
 (:mod:`buoy.kernels`, :mod:`fem_mooring.coupling_kernels`, the cable's FFCx kernels).
 
 Constants.  The forms' packed constants (``_FormData.consts``) are filled from the
-``fem.Constant`` objects by :meth:`FusedCoupledRHS.refresh`: when it is built, before
-every time step (:meth:`CoupledSystem.prepare_step`); a constant another object writes
+``fem.Constant`` objects at the first call after it is built and after every step's start
+(:meth:`FusedCoupledRHS.refresh` from :meth:`CoupledSystem.prepare_step` marks them; a
+run that never calls it packs nothing); a constant another object writes
 between two steps is seen at the next step (nothing in a run does: the statics restores
 the law constants it scales, before the first step).  Per call only what changes within
 a step is written, straight into the packed arrays: the time t, the data of the ends
@@ -203,8 +204,15 @@ class FusedCoupledRHS:
         )  # fmt: skip
 
     def refresh(self) -> None:
-        """Pack every constant of the forms from its ``fem.Constant``."""
-        self.timed.refresh()
+        """Pack every constant of the forms from its ``fem.Constant`` at the next call (a
+        run that never calls this object, e.g. an implicit one for the explicit call, does
+        not pack them at every step)."""
+        self._stale = True
+
+    def _pack(self) -> None:
+        if self._stale:
+            self.timed.refresh()
+            self._stale = False
 
     # ------------------------------------------------------------------- call ----------
     def rhs(self, t: float, x: np.ndarray, out: np.ndarray) -> bool:
@@ -212,6 +220,7 @@ class FusedCoupledRHS:
         evaluate it (a body state or quaternion not usable; nothing is then kept and the
         caller evaluates it the plain way, which names the cause)."""
         self._sync()
+        self._pack()
         self.timed.write(t)
         be = self.backend
         be.stage()

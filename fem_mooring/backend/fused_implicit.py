@@ -14,9 +14,10 @@ attached ends (the facet terms of −R; the trace formula gives the same force t
 reaches them with no other edit.
 
 Constants as in :mod:`fem_mooring.backend.fused`: packed from the ``fem.Constant``
-objects before every step (:meth:`refresh`, from ``CoupledSystem.prepare_step``), per call
-only t, the prescribed ends' data (:class:`~fem_mooring.backend.fused.TimedSlots`) and the
-attached ends' positions and velocities (in the compiled call). The Jacobian
+objects at the first call of every step (:meth:`refresh`, from
+``CoupledSystem.prepare_step``, marks them), per call only t, the prescribed ends' data
+(:class:`~fem_mooring.backend.fused.TimedSlots`) and the attached ends' positions and
+velocities (in the compiled call). The Jacobian
 (:mod:`fem_mooring.coupling_jacobian`) sets the ``fem.Constant`` values it reads itself.
 
 What the call cannot evaluate keeps the Python residual, decided once
@@ -105,8 +106,15 @@ class FusedCoupledIFunction:
         self.refresh()
 
     def refresh(self) -> None:
-        """Pack every constant of the residual's parts from its ``fem.Constant``."""
-        self.timed.refresh()
+        """Pack every constant of the forms from its ``fem.Constant`` at the next call (a
+        run that never calls this object, e.g. an implicit one for the explicit call, does
+        not pack them at every step)."""
+        self._stale = True
+
+    def _pack(self) -> None:
+        if self._stale:
+            self.timed.refresh()
+            self._stale = False
 
     def _balance(self) -> np.ndarray:
         """The cable system's static balance as one vector added to F (zeros: none)."""
@@ -122,6 +130,7 @@ class FusedCoupledIFunction:
         """The coupled residual into ``out``; False when the call could not evaluate it (a
         body state or quaternion not usable; the caller evaluates it the plain way)."""
         self._sync()
+        self._pack()
         self.timed.write(t)
         be = self.backend
         st, n = be.store, be.n
