@@ -50,17 +50,14 @@ def rhs_jacobian(
         r = np.empty(13)
     else:
         r0 = body.rhs(t, u, f)
-    hs = _state_steps(u)
-    for j in range(13):
-        uj = u[j]
-        u[j] = uj + hs[j]
-        h = u[j] - uj
+
+    def state_rhs(v: np.ndarray) -> np.ndarray:
         if body.compiled:
-            rhs(r, u, f)
-        else:
-            r = body.rhs(t, u, f)
-        dU[:, j] = (r - r0) / h
-        u[j] = uj
+            rhs(r, v, f)
+            return r
+        return body.rhs(t, v, f)
+
+    _state_columns(u, state_rhs, r0, dU)
     for i in range(n):
         for c in range(3):
             fc = f[i, c]
@@ -109,16 +106,28 @@ def attachment_jacobian(body, state: np.ndarray) -> tuple[np.ndarray, np.ndarray
             body.translation_only,
         )
         pos, vel = np.empty_like(pos0), np.empty_like(vel0)
+
+    def kinematics(v: np.ndarray) -> np.ndarray:
+        if body.compiled:
+            kern(pos, vel, v, om, tr)
+            return np.concatenate([pos, vel], axis=1)
+        return np.concatenate(body.attachment_state(v), axis=1)
+
+    cols = np.empty((n * 6, 13))
+    _state_columns(u, kinematics, np.concatenate([pos0, vel0], axis=1), cols)
+    D[:] = cols.reshape(n, 6, 13)
+    return pos0, vel0, D
+
+
+def _state_columns(u: np.ndarray, evaluate, base: np.ndarray, out: np.ndarray) -> None:
+    """Forward differences in each of the 13 state entries: ``out[:, j]`` = (evaluate(u +
+    h_j e_j) − base) / h_j, flattened, with the steps of :func:`_state_steps` (``u`` is
+    changed during the call and restored)."""
     hs = _state_steps(u)
+    base = np.ravel(base)
     for j in range(13):
         uj = u[j]
         u[j] = uj + hs[j]
         h = u[j] - uj
-        if body.compiled:
-            kern(pos, vel, u, om, tr)
-        else:
-            pos, vel = body.attachment_state(u)
-        D[:, :3, j] = (pos - pos0) / h
-        D[:, 3:, j] = (vel - vel0) / h
+        out[:, j] = (np.ravel(evaluate(u)) - base) / h
         u[j] = uj
-    return pos0, vel0, D
