@@ -201,7 +201,9 @@ def _check(args) -> int:
         from .options_check import check_options
 
         t = sc.time
-        check_options(t.ts_type, t.dt, t.petsc, t.t_end, t.cfl)
+        check_options(
+            t.ts_type, t.dt, t.petsc, t.t_end, t.cfl, outputs=t.outputs, step_ratio=t.step_ratio
+        )
         print(f"{args.scene}: valid ({len(sc.lines)} line(s), {len(sc.bodies)} body(ies))")
         return 0
     from .runner import check_scene

@@ -196,6 +196,27 @@ def _trial(integ, probe: _Probe, options: dict, t_end: float | None) -> None:
         )
 
 
+def _check_interpolant(integ) -> None:
+    """``time.outputs = "interpolate"`` needs ``TSInterpolate`` of the type (and tableau):
+    tried inside the trial's last step."""
+    ts = integ.ts
+    t = 0.5 * (ts.getPrevTime() + ts.getTime())  # inside the last step
+    v = ts.getSolution().duplicate()
+    try:
+        with _Mute():
+            ts.interpolate(t, v)
+    except PETSc.Error:
+        kind = ts.getType()
+        raise SceneError(
+            "time.outputs",
+            f"'interpolate' needs a TS type with an interpolant; ts_type {kind!r} (with "
+            "its tableau) has none here: use e.g. bdf, theta, or rosw with "
+            "ts_rosw_type 'ra34pw2', or time.outputs = 'steps'",
+        ) from None
+    finally:
+        v.destroy()
+
+
 def _static_snes() -> None:
     """Set the statics' SNES (prefix ``static_``) from the options, as the statics do."""
     snes = PETSc.SNES().create(comm=PETSc.COMM_SELF)
@@ -228,12 +249,17 @@ def check_options(
     t_end: float | None = None,
     cfl: float = 0.5,
     warn=None,
+    *,
+    outputs: str = "steps",
+    step_ratio: float = 0.0,
 ) -> str:
     """Validate a scene's integrator settings and the command line's PETSc options.
 
     Args:
         ts_type, dt, options, cfl: the scene's ``time`` settings (options without dash).
         t_end: end time [s]; bounds the step.  warn: where warnings go (stderr).
+        outputs, step_ratio: ``time.outputs`` and ``time.step_ratio``; ``"interpolate"``
+            needs a TS type with an interpolant, tried after the trial steps.
 
     Returns:
         The TS type PETSc will use.
@@ -258,10 +284,14 @@ def check_options(
         energy_guard=False,
         resolution_guard=False,
         check_dt=False,
+        outputs=outputs,
+        step_ratio=step_ratio,
     )
     if integ.fixed_dt or "ts_dt" in po.cli_keys() or "ts_dt" in options:
         check_step(integ.dt_nominal, t_end, _step_field(dt, options))
     _trial(integ, probe, options, t_end)
+    if outputs == "interpolate":
+        _check_interpolant(integ)
     try:
         _static_snes()
     except PETSc.Error as exc:

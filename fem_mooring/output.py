@@ -203,13 +203,17 @@ def tension_components(vectors) -> dict[str, np.ndarray]:
     return {"horizontal": np.hypot(v[..., 0], v[..., 1]), "vertical": v[..., 2].copy()}
 
 
-def write_h5(path: Path, rec: Recorder, scene_text: str, meta: dict) -> None:
+def write_h5(
+    path: Path, rec: Recorder, scene_text: str, meta: dict, compression: str | None = "gzip"
+) -> None:
     """Write ``results.h5`` atomically (and synced to disk) with the series recorded so far.
 
     Args:
         path: the file.  rec: the recorder.  scene_text: the scene and its overrides.
         meta: root attributes (``complete``, ``failure``, ``t_reached`` [s], ...);
             ``body_names`` names the ``/bodies`` groups.
+        compression: the HDF5 filter of the series (None: none; the partial writes during
+            a run, which a later write replaces, skip gzip: a tenth of the time).
     """
     import h5py
 
@@ -238,17 +242,17 @@ def write_h5(path: Path, rec: Recorder, scene_text: str, meta: dict) -> None:
                     ("velocity", rec.velocities[k], "m/s"),
                     ("strain", rec.strain[k], "-"),
                 ):
-                    ds = g.create_dataset(name, data=np.asarray(data), compression="gzip")
+                    ds = g.create_dataset(name, data=np.asarray(data), compression=compression)
                     ds.attrs["units"] = unit
             for i, name in enumerate(meta.get("body_names", [])):
                 st = np.asarray(rec.body_states[i])
                 g = f.create_group(f"bodies/{name}")
-                d = g.create_dataset("state", data=st, compression="gzip")
+                d = g.create_dataset("state", data=st, compression=compression)
                 d.attrs["layout"] = (
                     "O_X [m] (3), quaternion b (4), v^b [m/s] (3), omega^b [rad/s] (3)"
                 )
                 fd = np.asarray(rec.body_forces[i]).reshape(len(st), -1, 3)
-                d = g.create_dataset("attachment_forces", data=fd, compression="gzip")
+                d = g.create_dataset("attachment_forces", data=fd, compression=compression)
                 d.attrs["units"] = "N"
                 d.attrs["layout"] = "force of the lines on each attachment point, inertial"
                 _body_attrs(g, rec.dynamic.bodies[i], name)

@@ -172,7 +172,9 @@ def prepare(scene: Scene) -> Prepared:
     from .options_check import check_options
 
     t = scene.time
-    check_options(t.ts_type, t.dt, t.petsc, t.t_end, t.cfl)
+    check_options(
+        t.ts_type, t.dt, t.petsc, t.t_end, t.cfl, outputs=t.outputs, step_ratio=t.step_ratio
+    )
     system = build_system(scene)
     dynamic = system
     if scene.bodies:
@@ -193,6 +195,8 @@ def prepare(scene: Scene) -> Prepared:
         force_cfl=ts.force_cfl,
         resolution_guard=scene.resolution_guard,
         jacobian_lag=ts.jacobian_lag,
+        outputs=ts.outputs,
+        step_ratio=ts.step_ratio,
     )
     if ts.slack_ramp and integ.explicit:
         raise SceneError(
@@ -337,7 +341,7 @@ def run_scene(
         }
 
     def write_partial(t: float) -> None:
-        write_h5(out / "results.h5", rec, scene_text, meta(False))
+        write_h5(out / "results.h5", rec, scene_text, meta(False), compression=None)
         write_json(out / "summary.json", base("partial"), sync=True)
 
     o = scene.output

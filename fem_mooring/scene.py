@@ -97,6 +97,13 @@ class TimeSpec:
         slack_ramp: implicit types: the strain width δ [-] over which a law's rate term
             comes in above ε = 0 (:func:`fem_mooring.terms.rate_ramp`), so that Newton
             finds a root where a node re-tensions; 0 (default): the law as written.
+        outputs: ``"steps"`` (default): every step is shortened to land on the next output
+            time; ``"interpolate"``: the output times inside a step are evaluated by the TS
+            type's interpolant (PETSc ``TSInterpolate``) and steps are not shortened to
+            them (the last one lands on ``t_end``), for adaptive or long steps.
+        step_ratio: adaptive steps are rounded down to ``dt`` × ratio^k (k an integer) so
+            that a kept Jacobian (``jacobian_lag``), built for one step size, lasts while
+            the adaptor's proposal stays in one band [-]; 0 (default): the proposal as is.
     """
 
     t_end: float
@@ -109,6 +116,8 @@ class TimeSpec:
     jacobian_lag: int = 1
     backend: str | None = None
     slack_ramp: float = 0.0
+    outputs: str = "steps"
+    step_ratio: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -478,6 +487,8 @@ def _time(d: Any, period: float | None = None) -> TimeSpec:
             "jacobian_lag",
             "backend",
             "slack_ramp",
+            "outputs",
+            "step_ratio",
         },
     )
     if "periods" in d:
@@ -507,7 +518,23 @@ def _time(d: Any, period: float | None = None) -> TimeSpec:
         jacobian_lag=_num(d, "jacobian_lag", "time", 1, 10000, 1, integer=True),
         backend=_str(d, "backend", "time", BACKENDS, default=None),
         slack_ramp=_num(d, "slack_ramp", "time", 0.0, SLACK_RAMP_MAX, 0.0),
+        outputs=_str(d, "outputs", "time", OUTPUT_MODES, default="steps"),
+        step_ratio=_step_ratio(d),
     )
+
+
+#: ``time.outputs``: where the output times come from.
+OUTPUT_MODES = ("steps", "interpolate")
+#: Range of ``time.step_ratio`` (besides 0, off) [-].
+STEP_RATIO_RANGE = (1.05, 4.0)
+
+
+def _step_ratio(d) -> float:
+    r = _num(d, "step_ratio", "time", 0.0, STEP_RATIO_RANGE[1], 0.0)
+    if 0.0 < r < STEP_RATIO_RANGE[0]:
+        lo, hi = STEP_RATIO_RANGE
+        raise SceneError("time.step_ratio", f"{r!r}: 0 (off) or in [{lo:g}, {hi:g}]")
+    return r
 
 
 def parse(data: dict, base: Path | None = None) -> Scene:

@@ -13,6 +13,7 @@ wave speed λ, re-evaluated every step (the polynomial law stiffens with strain)
 
 from __future__ import annotations
 
+import math
 import time as _time
 from collections.abc import Callable
 
@@ -90,6 +91,13 @@ class Integrator:
             and ``False`` mean ``"stop"`` and ``"off"``.
         check_dt: refuse a fixed step that is not a finite number above 0 (what
             :func:`fem_mooring.options_check.check_options` does itself, with ``t_end``).
+        outputs: ``"steps"`` shortens the steps to land on the output times;
+            ``"interpolate"`` evaluates the output times a step passes by the TS type's
+            interpolant (``TSInterpolate``) and lands only on the last one.
+        step_ratio: round every adaptive step down to ``dt0`` × ratio^k (``dt0`` the
+            initial step, k an integer) so that a kept Jacobian survives the adaptor's
+            small changes of the step (its shift ``a`` changes with the step); 0: off.
+            Needs an adaptive step (``-ts_adapt_type``).
     """
 
     def __init__(
@@ -106,6 +114,8 @@ class Integrator:
         energy_guard: bool = True,
         resolution_guard: str | bool = "warn",
         check_dt: bool = True,
+        outputs: str = "steps",
+        step_ratio: float = 0.0,
     ):
         self.system = system
         self.cfl = float(cfl)
@@ -160,6 +170,14 @@ class Integrator:
             petsc_options.check_step(self.dt_nominal, None, field)
         if not (self.adaptive or self.fixed_dt):
             self.guard.refuse_cfl()
+        if outputs not in ("steps", "interpolate"):
+            raise SceneError("time.outputs", f"{outputs!r}: 'steps' or 'interpolate'")
+        if step_ratio and not self.adaptive:
+            raise SceneError(
+                "time.step_ratio",
+                f"{step_ratio:g} rounds an adaptive step: needs time.petsc.ts_adapt_type "
+                "(e.g. 'basic'); this run's step is fixed or set by the CFL control, use 0",
+            )
         self.cfl_bound = self.guard.bound
         self.energy_guard = bool(energy_guard)
         self.balance: _energy.EnergyBalance | None = None
@@ -182,6 +200,11 @@ class Integrator:
         self._jac_slack = None
         #: a kept Jacobian is rebuilt when a cable node crossed between slack and taut
         self.slack_refresh = True
+        #: deliver output times from the scheme's interpolant (steps not shortened to them)
+        self.dense = outputs == "interpolate"
+        #: adaptive steps rounded down to dt0 * ratio**k (0: as the adaptor proposes)
+        self.step_ratio = float(step_ratio)
+        self._out: list[PETSc.Vec] | None = None
         self.step_count = 0
         self._targets: list[float] = []
         self._callback = None
@@ -289,6 +312,10 @@ class Integrator:
             self.system.prepare_step(x)  # e.g. the shock-capturing viscosity
         if self.adaptive:
             dt = ts.getTimeStep()
+            last = self._targets[-1] if self._targets else np.inf
+            if self.step_ratio > 1.0 and t + dt < last * (1 - 1e-12):
+                k = math.floor(math.log(dt / self.dt_nominal) / math.log(self.step_ratio) + 1e-9)
+                dt = self.dt_nominal * self.step_ratio**k
         elif self.fixed_dt:
             dt = self.dt_nominal
             self.guard.check_fixed(t, dt, x)
@@ -306,7 +333,12 @@ class Integrator:
             if not self._progress.grace():  # the state goes non-finite within these steps
                 raise blowup from None
         target = self._targets[0] if self._targets else np.inf
-        if t + dt > target - 1e-12 * max(1.0, abs(target)):
+        if self.dense:
+            target = self._targets[-1] if self._targets else np.inf
+        # an adaptive step that would stop short of the target by a sliver is stretched
+        # onto it (the next step would be below the progress guard's floor)
+        slack = 1e-3 * dt if self.adaptive else 0.0
+        if t + dt > target - max(1e-12 * max(1.0, abs(target)), slack):
             dt = max(target - t, 1e-300)
         ts.setTimeStep(dt)
         self._dt_step = dt
@@ -325,9 +357,38 @@ class Integrator:
             return
         self._last_good[:] = x
         while self._targets and t >= self._targets[0] - 1e-9 * max(1.0, self._targets[0]):
-            self._targets.pop(0)
-            if self._callback:
+            target = self._targets.pop(0)
+            if not self._callback:
+                continue
+            if not self.dense:
                 self._callback(t, x)
+            elif target < t - 1e-9 * max(1.0, t):
+                self._callback(target, self._interpolate(ts, target))
+            else:  # on the step's end: its state, the interpolant's rate
+                self._callback(t, self._interpolate(ts, t, x))
+
+    def _interpolate(self, ts, t: float, x: np.ndarray | None = None) -> np.ndarray:
+        """The state at ``t`` inside the last step from the TS type's interpolant (``x``:
+        the state there, known), with the cable's rate u_t set to the interpolant's
+        derivative at ``t`` (what the read-outs of the tension's rate term use): a central
+        difference over 1e-4 of the step, one-sided at the step's ends."""
+        if self._out is None:
+            self._out = [self.system.new_vector() for _ in range(3)]
+        u, ua, ub = self._out
+        t0, t1 = ts.getPrevTime(), ts.getTime()
+        h = 1e-4 * (t1 - t0)
+        ta, tb = max(t0, t - h), min(t1, t + h)
+        cable = getattr(self.system, "cable", self.system)
+        if hasattr(cable, "udot") and tb > ta:
+            ts.interpolate(ta, ua)
+            ts.interpolate(tb, ub)
+            n = cable.size
+            rate = (ub.getArray(readonly=True)[:n] - ua.getArray(readonly=True)[:n]) / (tb - ta)
+            cable.udot.x.array[:] = rate
+        if x is not None:
+            return x
+        ts.interpolate(t, u)
+        return u.getArray(readonly=True)
 
     def _guards(self, t: float, x) -> NumericalFailure | None:
         """The energy and front guards after a step (:mod:`fem_mooring.guards`)."""
