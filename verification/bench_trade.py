@@ -67,7 +67,15 @@ CONFIGS = [
     {"degree": 4, "n1": 2, "n2": 4, "ts": "rosw", "dt": 0.01, "lag": 20},
     {"degree": 4, "n1": 3, "n2": 5, "ts": "rosw", "dt": 0.01, "lag": 20},
     {"degree": 4, "n1": 5, "n2": 10, "ts": "rosw", "dt": 0.01, "lag": 20},
+    # the same, adaptive (basic adaptor, rtol = atol = ``adapt``, steps up to 0.1 s on a
+    # ladder of ratio 2 from 10 ms), the outputs from its interpolant
+    {"degree": 4, "n1": 2, "n2": 4, "ts": "rosw", "dt": 0.01, "lag": 20, "adapt": 1e-2},
+    {"degree": 4, "n1": 2, "n2": 4, "ts": "rosw", "dt": 0.01, "lag": 20, "adapt": 3e-3},
+    {"degree": 4, "n1": 3, "n2": 5, "ts": "rosw", "dt": 0.01, "lag": 20, "adapt": 1e-3},
+    {"degree": 4, "n1": 3, "n2": 5, "ts": "rosw", "dt": 0.01, "lag": 20, "adapt": 3e-4},
 ]
+#: the adaptive rows' largest step [s] and ladder ratio (``time.step_ratio``)
+ADAPT_DT_MAX, ADAPT_RATIO = 0.1, 2.0
 #: the Rosenbrock-W tableau of the ``rosw`` rows (docs/performance.md "Implicit schemes")
 ROSW_TYPE = "ra34pw2"
 #: the plot's families of fem_mooring rows, by TS type
@@ -108,6 +116,8 @@ FULL.update(md_segments=MD_SEGMENTS, md_fractions=MD_DT_FRACTIONS, md_reference=
 
 def label(cfg: dict) -> str:
     step = f"CFL {cfg['cfl']}" if "cfl" in cfg else f"dt {cfg['dt']} s"
+    if cfg.get("adapt"):
+        step = f"adaptive tol {cfg['adapt']:g} (dt0 {cfg['dt']} s)"
     retry = " retry" if cfg.get("retry") else ""
     lag = f" lag {cfg['lag']}" if cfg.get("lag", 1) > 1 else ""
     ramp = f" ramp {cfg['ramp']:g}" if cfg.get("ramp") else ""
@@ -135,6 +145,16 @@ def overrides(cfg: dict, period: float, extra: list[str] = ()) -> list[str]:
         sets.append(f"time.jacobian_lag={cfg['lag']}")
     if cfg.get("ramp"):
         sets.append(f"time.slack_ramp={cfg['ramp']}")
+    if cfg.get("adapt"):
+        tol = cfg["adapt"]
+        sets += [
+            "time.petsc.ts_adapt_type='basic'",
+            f"time.petsc.ts_rtol={tol}",
+            f"time.petsc.ts_atol={tol}",
+            f"time.petsc.ts_adapt_dt_max={ADAPT_DT_MAX}",
+            f"time.step_ratio={ADAPT_RATIO}",
+            "time.outputs='interpolate'",
+        ]
     return sets
 
 
@@ -246,6 +266,8 @@ def study(
         r = run_ours(cfg, period, repeats, extra)
         r.update(code="fem_mooring", label=label(cfg), config=cfg)
         r["family"] = FAMILIES.get(cfg["ts"], f"fem_mooring {cfg['ts']}")
+        if cfg.get("adapt"):
+            r["family"] += " adaptive"
         if "failure" not in r:
             r["error"] = errors(r, ref)
         log(f"  {r['label']}: {_fmt(r)}")
