@@ -11,6 +11,7 @@ with ``complete = false`` and the diagnosis.  The layout is documented in
 from __future__ import annotations
 
 import json
+import math
 import os
 from pathlib import Path
 
@@ -132,11 +133,12 @@ class Recorder:
         rows = []
         for k in range(len(s.lines)):
             vals = s.line_values(k, x)
-            T = [s.end_tension(k, 0, x), s.end_tension(k, 1, x)]
+            ends = [s.end_values(k, 0, x), s.end_values(k, 1, x)]
+            T = [s.end_tension(k, 0, val=ends[0]), s.end_tension(k, 1, val=ends[1])]
             rows.append(
                 (
                     T,
-                    end_tension_vector(s, k, x, T),
+                    end_tension_vector(s, k, x, T, ends),
                     vals[..., 0:3].reshape(-1, 3).copy(),
                     vals[..., 3:6].reshape(-1, 3).copy(),
                     s.strain(k, x).ravel().copy(),
@@ -176,17 +178,19 @@ class Recorder:
             del a[n:]
 
 
-def end_tension_vector(system, k: int, x: np.ndarray, tension) -> np.ndarray:
+def end_tension_vector(system, k: int, x: np.ndarray, tension, ends=None) -> np.ndarray:
     """End tension vectors T t [N] of line k, shape (2, 3): rows s = 0 and s = L.
 
     t = q/|q| is the unit tangent in the direction of increasing s at the end trace and T
     the end tension magnitude (``tension``: the two values of ``system.end_tension``).  The
-    line pulls what holds its end at s = 0 with +T t and at s = L with −T t.
+    line pulls what holds its end at s = 0 with +T t and at s = L with −T t.  ``ends``:
+    the two end traces (``system.end_values``), when the caller has them.
     """
     out = np.zeros((2, 3))
     for which in (0, 1):
-        q = system.end_values(k, which, x)[6:9]
-        n = float(np.linalg.norm(q))
+        val = system.end_values(k, which, x) if ends is None else ends[which]
+        q = val[6:9]
+        n = math.sqrt(q @ q)  # = np.linalg.norm(q), bit for bit
         if n > 0.0:
             out[which] = tension[which] * q / n
     return out

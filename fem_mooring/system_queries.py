@@ -86,24 +86,29 @@ class CableQueries:
     def strain(self, k: int, x: np.ndarray | None = None) -> np.ndarray:
         """Nodal strain of line k, shape (N, P + 1)."""
         q = self.line_values(k, x)[..., 6:9]
-        return np.linalg.norm(q, axis=-1) - 1.0
+        return np.sqrt(np.add.reduce(q * q, axis=-1)) - 1.0  # np.linalg.norm's own formula
 
-    def end_tension(self, k: int, which: int, x: np.ndarray | None = None) -> float:
+    def end_tension(
+        self, k: int, which: int, x: np.ndarray | None = None, val: np.ndarray | None = None
+    ) -> float:
         """Tension magnitude T [N] at an end of line k (rate term from the last RHS).
 
         With shock capturing it includes the artificial damping ν γ0 ε̇ of the end element:
-        the tension of the flux, which the end holder feels.
+        the tension of the flux, which the end holder feels.  ``val``: the end trace
+        (:meth:`end_values`), when the caller has it.
         """
-        val = self.end_values(k, which, x)
+        if val is None:
+            val = self.end_values(k, which, x)
         q = val[6:9]
-        eps = np.linalg.norm(q) - 1.0
+        nq = math.sqrt(q @ q)  # = np.linalg.norm(q), bit for bit
+        eps = nq - 1.0
         law = self.lines[k].spec.law
         epsdot = 0.0
         xi = self.end_damping(k, which)
         if xi:
             cell = self.line_nodes[k][0 if which == 0 else -1]  # the end element's nodes
             qd = self.lines[k].end_weights[which] @ self.udot.x.array.reshape(-1, 9)[cell, 6:9]
-            epsdot = float(q @ qd / np.linalg.norm(q))
+            epsdot = float(q @ qd / nq)
         if eps <= 0.0:
             return 0.0
         if self.slack_ramp:
