@@ -36,6 +36,7 @@ _CALLED = (
     "worst_front",
     "energy_check",
     "post_step",
+    "end_tensions",
 )
 
 
@@ -277,6 +278,33 @@ class LineDiagnostics:
             I.astype(np.int64), F.astype(float), n, self.cells, self.weights, self.coef,
             self._maxima, self._power,
         )  # fmt: skip
+
+    def end_tensions(self, x: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """Tension magnitude (2L,) [N] and vector (2L, 3) [N] at both ends of every line, in
+        the order (line 0, s = 0), (line 0, s = L), (line 1, s = 0), ...: the read-outs of
+        :meth:`CableQueries.end_tension <fem_mooring.system_queries.CableQueries.end_tension>`
+        and :func:`fem_mooring.output.end_tension_vector` (rate term from the system's
+        u_t) in one compiled call (:func:`fem_mooring.line_kernels.end_tensions`); a line
+        whose law the loops do not evaluate is read out by those functions."""
+        s = self.system
+        if s.shock is not None:  # the artificial damping of the end element changes
+            for e, (k, w, _) in enumerate(self.end_list):
+                self.xi[e] = s.end_damping(k, w)
+        n = len(self.end_list)
+        T, tv = np.zeros(n), np.zeros((n, 3))
+        X = s.nodal(x)
+        Xd = s.udot.x.array.reshape(-1, 9)
+        self.k.end_tensions(
+            X, Xd, self.cells, self.weights, self.end_line, self.xi, self.coef, self.ncoef,
+            float(s.slack_ramp), T, tv,
+        )  # fmt: skip
+        for k in self.generic:
+            from .output import end_tension_vector
+
+            pair = [s.end_tension(k, 0, x), s.end_tension(k, 1, x)]
+            T[2 * k : 2 * k + 2] = pair
+            tv[2 * k : 2 * k + 2] = end_tension_vector(s, k, x, pair)
+        return T, tv
 
     def all_finite(self, x: np.ndarray) -> bool:
         """Whether every entry of the flat array ``x`` is finite, in one compiled loop."""

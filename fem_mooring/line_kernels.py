@@ -139,6 +139,45 @@ def trace_force(val, qd, xi: float, n: float, c, kref: float, gamma0: float, vb,
 
 
 @kernel
+def end_tensions(X, Xd, cells, weights, end_line, xi, coef, ncoef, ramp: float, T, tv) -> None:
+    """Per end e: the tension magnitude ``T[e]`` [N] and vector ``tv[e]`` = T q/|q| [N] of
+    the end trace (:meth:`CableQueries.end_tension
+    <fem_mooring.system_queries.CableQueries.end_tension>`: T = max(T_e(ε) + ξ r ε̇, 0)
+    for ε > 0, else 0, with ε̇ = q·q_t/|q| from ``Xd`` where ``xi[e]`` ≠ 0 and r =
+    min(ε/δ, 1) the slack ramp of width ``ramp`` = δ, 1 when δ = 0).  ``cells[e]`` and
+    ``weights[e]``: the end element's nodes and trace weights; ``end_line[e]`` its line.
+    Ends of a line with ``ncoef`` = 0 are left as they are."""
+    for e in range(len(end_line)):
+        k = end_line[e]
+        if ncoef[k] == 0:
+            continue
+        qx, qy, qz, dx, dy, dz = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+        for j in range(cells.shape[1]):
+            m, w = cells[e, j], weights[e, j]
+            qx += w * X[m, 6]
+            qy += w * X[m, 7]
+            qz += w * X[m, 8]
+            if xi[e] != 0.0:
+                dx += w * Xd[m, 6]
+                dy += w * Xd[m, 7]
+                dz += w * Xd[m, 8]
+        nq = math.sqrt(qx * qx + qy * qy + qz * qz)
+        eps = nq - 1.0
+        t = 0.0
+        if eps > 0.0:
+            damp = xi[e]
+            rate = (qx * dx + qy * dy + qz * dz) / nq if damp != 0.0 else 0.0
+            if ramp > 0.0:
+                damp = damp * min(eps / ramp, 1.0)
+            t = max(polynomial(coef[k, : ncoef[k]], eps) + damp * rate, 0.0)
+        T[e] = t
+        if nq > 0.0:
+            tv[e, 0], tv[e, 1], tv[e, 2] = t * qx / nq, t * qy / nq, t * qz / nq
+        else:
+            tv[e, 0], tv[e, 1], tv[e, 2] = 0.0, 0.0, 0.0
+
+
+@kernel
 def line_maxima(X, nodes, start, coef, ncoef, depth: float, out) -> None:
     """Per line k into ``out[k]``: the largest tangent stiffness dT/dε at max(ε, 0) over
     its nodes (0 when none) [N], the largest speed |v| [m/s] and the largest seabed

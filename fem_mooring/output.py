@@ -131,14 +131,13 @@ class Recorder:
             forces = self.dynamic.end_forces(x[: self.nc])
         x = x[: self.nc]
         rows = []
+        tension, vectors = s.diagnostics.end_tensions(x)  # every end in one call
         for k in range(len(s.lines)):
             vals = s.line_values(k, x)
-            ends = [s.end_values(k, 0, x), s.end_values(k, 1, x)]
-            T = [s.end_tension(k, 0, val=ends[0]), s.end_tension(k, 1, val=ends[1])]
             rows.append(
                 (
-                    T,
-                    end_tension_vector(s, k, x, T, ends),
+                    tension[2 * k : 2 * k + 2].tolist(),
+                    vectors[2 * k : 2 * k + 2].copy(),
                     vals[..., 0:3].reshape(-1, 3).copy(),
                     vals[..., 3:6].reshape(-1, 3).copy(),
                     s.strain(k, x).ravel().copy(),

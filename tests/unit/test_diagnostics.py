@@ -266,3 +266,50 @@ def test_energies_compiled_plain_and_formula_agree(laws):
     assert np.all(np.abs(ref[:, :2]) > 0.0) and ref[0, 2] != 0.0 and ref[1, 2] == 0.0
     np.testing.assert_allclose(comp, ref, rtol=1e-12)
     np.testing.assert_allclose(plain, ref, rtol=1e-12)
+
+
+def _oracle_end_tensions(s, x, qdot, ramp=0.0):
+    """T = max(T_e(ε) + ξ r q·q_t/|q|, 0) for ε > 0 (else 0), r = min(ε/δ, 1), and T q/|q|
+    at both ends of every line, from the end traces written out with NumPy."""
+    X, Xd = x.reshape(-1, 9), qdot.reshape(-1, 9)
+    T, tv = [], []
+    for k, line in enumerate(s.lines):
+        law = line.spec.law
+        for which in (0, 1):
+            cell = s.line_nodes[k][0 if which == 0 else -1]
+            w = line.end_weights[which]
+            q, qd = w @ X[cell, 6:9], w @ Xd[cell, 6:9]
+            stretch = np.linalg.norm(q)
+            eps = stretch - 1.0
+            t = 0.0
+            if eps > 0:
+                r = min(eps / ramp, 1.0) if ramp else 1.0
+                t = max(law.elastic(eps) + r * law.damping * np.dot(q, qd) / stretch, 0.0)
+            T.append(t)
+            tv.append(t * q / stretch)
+    return np.array(T), np.array(tv)
+
+
+@pytest.mark.parametrize("laws", LAWS)
+@pytest.mark.parametrize("seed", [0, 1, 2])
+@pytest.mark.parametrize("ramp", [0.0, 0.004])
+def test_end_tensions_compiled_plain_queries_and_formula_agree(seed, laws, ramp):
+    from fem_mooring.output import end_tension_vector
+
+    law1, law2 = LAWS[laws]
+    s = _system(law2, law1)
+    s.slack_ramp = ramp
+    x = _state(s, seed)
+    qdot = np.random.default_rng(seed + 10).standard_normal(x.size) * 0.05
+    s.udot.x.array[:] = qdot
+    T, tv = s.diagnostics.end_tensions(x)
+    Tp, tvp = LineDiagnostics(s, plain=True).end_tensions(x)
+    To, tvo = _oracle_end_tensions(s, x, qdot, ramp)
+    assert _rel(T, To) < TOL and _rel(tv, tvo) < TOL
+    np.testing.assert_array_equal(T, Tp)
+    np.testing.assert_array_equal(tv, tvp)
+    for k in range(len(s.lines)):  # the per-end read-outs the recorder used to call
+        pair = [s.end_tension(k, 0, x), s.end_tension(k, 1, x)]
+        np.testing.assert_allclose(T[2 * k : 2 * k + 2], pair, rtol=1e-14, atol=0)
+        vec = end_tension_vector(s, k, x, pair)
+        np.testing.assert_allclose(tv[2 * k : 2 * k + 2], vec, rtol=1e-14, atol=1e-9)
