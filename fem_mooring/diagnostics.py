@@ -37,6 +37,7 @@ _CALLED = (
     "energy_check",
     "post_step",
     "end_tensions",
+    "end_forces",
 )
 
 
@@ -305,6 +306,34 @@ class LineDiagnostics:
             T[2 * k : 2 * k + 2] = pair
             tv[2 * k : 2 * k + 2] = end_tension_vector(s, k, x, pair)
         return T, tv
+
+    def end_forces(self, x: np.ndarray | None = None) -> np.ndarray:
+        """Force (2L, 3) [N] each line exerts on what holds each of its motion ends (0 at
+        a free or force end), in the order of :meth:`end_tensions`, with the ends'
+        velocities as set: :meth:`CableQueries.
+        end_force <fem_mooring.system_queries.CableQueries.end_force>` of every end in one
+        compiled call (:func:`fem_mooring.line_kernels.end_forces`); a line whose law the
+        loops do not evaluate by that method."""
+        s = self.system
+        if s.shock is not None:
+            for e, (k, w, _) in enumerate(self.end_list):
+                self.xi[e] = s.end_damping(k, w)
+        n = len(self.end_list)
+        vb, F = np.zeros((n, 3)), np.zeros((n, 3))
+        for e, (_, _, end) in enumerate(self.end_list):
+            if self.kind[e] == K.MOTION:
+                vb[e] = end.velocity.value
+        self.k.end_forces(
+            s.nodal(x), s.udot.x.array.reshape(-1, 9), self.cells, self.weights,
+            self.end_line, self.normal, self.xi, self.coef, self.ncoef, self.kref,
+            self.gamma0, float(s.slack_ramp), vb, np.zeros((3, 9)), F,
+        )  # fmt: skip
+        F[self.kind != K.MOTION] = 0.0  # a free or force end: no holder
+        for k in self.generic:
+            for w in (0, 1):
+                if self.kind[2 * k + w] == K.MOTION:
+                    F[2 * k + w] = s.end_force(k, w, x)
+        return F
 
     def all_finite(self, x: np.ndarray) -> bool:
         """Whether every entry of the flat array ``x`` is finite, in one compiled loop."""

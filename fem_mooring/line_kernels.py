@@ -178,6 +178,39 @@ def end_tensions(X, Xd, cells, weights, end_line, xi, coef, ncoef, ramp: float, 
 
 
 @kernel
+def end_forces(
+    X, Xd, cells, weights, end_line, normal, xi, coef, ncoef, kref, gamma0, ramp, vb, work, F
+) -> None:
+    """Per end e: :func:`trace_force` of its trace into ``F[e]`` [N], the force the line
+    exerts on what holds a motion end (:meth:`CableQueries.end_force
+    <fem_mooring.system_queries.CableQueries.end_force>`): ``vb[e]`` the end velocity,
+    q_t from ``Xd`` where ``xi[e]`` ≠ 0 (times the slack ramp min(ε/δ, 1) of width
+    ``ramp`` = δ, when δ > 0 and ε > 0).  ``work``: scratch of shape (3, 9).  Ends of a
+    line with ``ncoef`` = 0 are left."""
+    val, qd, out = work[0], work[1], work[2]
+    for e in range(len(end_line)):
+        k = end_line[e]
+        if ncoef[k] == 0:
+            continue
+        val[:] = 0.0
+        qd[:] = 0.0
+        for j in range(cells.shape[1]):
+            m, w = cells[e, j], weights[e, j]
+            for c in range(9):
+                val[c] += w * X[m, c]
+            if xi[e] != 0.0:
+                for c in range(3):
+                    qd[c] += w * Xd[m, 6 + c]
+        damp = xi[e]
+        if damp != 0.0 and ramp > 0.0:
+            eps = math.sqrt(val[6] * val[6] + val[7] * val[7] + val[8] * val[8]) - 1.0
+            if eps > 0.0:
+                damp = damp * min(eps / ramp, 1.0)
+        trace_force(val, qd, damp, normal[e], coef[k, : ncoef[k]], kref[k], gamma0[k], vb[e], out)
+        F[e, 0], F[e, 1], F[e, 2] = out[0], out[1], out[2]
+
+
+@kernel
 def line_maxima(X, nodes, start, coef, ncoef, depth: float, out) -> None:
     """Per line k into ``out[k]``: the largest tangent stiffness dT/dε at max(ε, 0) over
     its nodes (0 when none) [N], the largest speed |v| [m/s] and the largest seabed

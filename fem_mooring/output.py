@@ -128,7 +128,8 @@ class Recorder:
         forces = []
         if self.n_bodies and all(bounded(b) for b in bodies):
             self.dynamic.set_end_data(x)  # the end forces the bodies receive at (t, x)
-            forces = self.dynamic.end_forces(x[: self.nc])
+            table = _EndForces(s.diagnostics.end_forces(x[: self.nc]))  # one compiled call
+            forces = self.dynamic.end_forces(x[: self.nc], source=table)
         x = x[: self.nc]
         rows = []
         tension, vectors = s.diagnostics.end_tensions(x)  # every end in one call
@@ -175,6 +176,17 @@ class Recorder:
         n = min(len(a) for a in series) if n is None else n
         for a in series:
             del a[n:]
+
+
+class _EndForces:
+    """``end_force(k, which, x)`` read from the forces of every end (2L, 3) of
+    :meth:`LineDiagnostics.end_forces <fem_mooring.diagnostics.LineDiagnostics.end_forces>`."""
+
+    def __init__(self, forces: np.ndarray):
+        self.forces = forces
+
+    def end_force(self, k: int, which: int, x=None) -> np.ndarray:
+        return self.forces[2 * k + which]
 
 
 def end_tension_vector(system, k: int, x: np.ndarray, tension, ends=None) -> np.ndarray:

@@ -313,3 +313,26 @@ def test_end_tensions_compiled_plain_queries_and_formula_agree(seed, laws, ramp)
         np.testing.assert_allclose(T[2 * k : 2 * k + 2], pair, rtol=1e-14, atol=0)
         vec = end_tension_vector(s, k, x, pair)
         np.testing.assert_allclose(tv[2 * k : 2 * k + 2], vec, rtol=1e-14, atol=1e-9)
+
+
+@pytest.mark.parametrize("laws", LAWS)
+@pytest.mark.parametrize("seed", [0, 1, 2])
+@pytest.mark.parametrize("ramp", [0.0, 0.004])
+def test_end_forces_compiled_plain_and_queries_agree(seed, laws, ramp):
+    law1, law2 = LAWS[laws]
+    s = _system(law2, law1)
+    s.slack_ramp = ramp
+    x = _state(s, seed)
+    s.udot.x.array[:] = np.random.default_rng(seed + 20).standard_normal(x.size) * 0.05
+    for line in s.lines:  # end velocities of the motion ends, as a body would set them
+        for end in line.ends:
+            if hasattr(end, "velocity"):
+                end.velocity.value[:] = np.random.default_rng(seed).standard_normal(3)
+    F = s.diagnostics.end_forces(x)
+    np.testing.assert_array_equal(F, LineDiagnostics(s, plain=True).end_forces(x))
+    for k, line in enumerate(s.lines):
+        for which in (0, 1):
+            if not hasattr(line.ends[which], "velocity"):  # a force end: no holder
+                continue
+            ref = s.end_force(k, which, x)
+            np.testing.assert_allclose(F[2 * k + which], ref, rtol=1e-13, atol=1e-9)
