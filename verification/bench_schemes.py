@@ -36,6 +36,22 @@ from verification import bench_trade as bt
 MESH = {"degree": 4, "n1": 3, "n2": 5}
 REFERENCE = {**MESH, "ts": "ssp", "cfl": 0.5}
 RAMP = "time.slack_ramp=1e-4"
+
+
+def _adaptive(tol: float) -> list[str]:
+    """Rosenbrock-W ``ra34pw2``, adaptive with rtol = atol = ``tol``, steps up to 0.1 s,
+    a Jacobian kept for up to 20 steps, the outputs from the interpolant."""
+    return [
+        "time.petsc.ts_rosw_type='ra34pw2'",
+        "time.petsc.ts_adapt_type='basic'",
+        f"time.petsc.ts_rtol={tol}",
+        f"time.petsc.ts_atol={tol}",
+        "time.petsc.ts_adapt_dt_max=0.1",
+        "time.jacobian_lag=20",
+        "time.outputs='interpolate'",
+    ]
+
+
 #: label: (TS type, scene overrides besides the mesh and the step)
 SCHEMES = {
     "bdf2": ("bdf", [RAMP]),
@@ -51,6 +67,15 @@ SCHEMES = {
         "rosw",
         ["time.petsc.ts_rosw_type='ra34pw2'", "time.jacobian_lag=100"],
     ),
+    # adaptive (basic adaptor, rtol = atol, steps up to 0.1 s from 10 ms), a kept Jacobian:
+    # the outputs landed on (steps capped by the 20 ms outputs) or interpolated, without
+    # and with the step ladder of ratio 2 (docs/scenes.md "Output times from the
+    # interpolant; the step ladder")
+    "rosw-adapt1e-3-steps": ("rosw", [*_adaptive(1e-3), "time.outputs='steps'"]),
+    "rosw-adapt1e-3-interp": ("rosw", _adaptive(1e-3)),
+    "rosw-adapt1e-3-ladder2": ("rosw", [*_adaptive(1e-3), "time.step_ratio=2"]),
+    "rosw-adapt1e-2-ladder2": ("rosw", [*_adaptive(1e-2), "time.step_ratio=2"]),
+    "rosw-adapt3e-4-ladder2": ("rosw", [*_adaptive(3e-4), "time.step_ratio=2"]),
 }
 #: fixed steps [s] per scheme; the scene's output interval (20 ms) caps every step
 STEPS = {
@@ -62,6 +87,12 @@ STEPS = {
     "rosw-ra34pw2-lag5": (0.01,),
     "rosw-ra34pw2-lag20": (0.01, 0.005),
     "rosw-ra34pw2-lag100": (0.01,),
+    # the adaptive rows: the initial step
+    "rosw-adapt1e-3-steps": (0.01,),
+    "rosw-adapt1e-3-interp": (0.01,),
+    "rosw-adapt1e-3-ladder2": (0.01,),
+    "rosw-adapt1e-2-ladder2": (0.01,),
+    "rosw-adapt3e-4-ladder2": (0.01,),
 }
 
 
