@@ -171,3 +171,47 @@ def test_checkpoint_of_another_scene_is_refused(tmp_path):
         env=ENV,
     )
     assert p.returncode == 2 and "--restart" in p.stderr and "Traceback" not in p.stderr
+
+
+def test_restart_of_a_run_with_interpolated_outputs(tmp_path, monkeypatch):
+    """With ``time.outputs = "interpolate"`` a checkpoint holds the interpolated state at
+    its output time: the restart steps on from there (its steps differ from the
+    uninterrupted run's), keeps the series before it and follows the run after it within
+    the scheme's error."""
+    sets = [
+        "time.periods=0.5",
+        "discretisation.degree=2",
+        "lines.line1.elements=2",
+        "lines.line2.elements=3",
+        "time.ts_type='rosw'",
+        "time.petsc.ts_rosw_type='ra34pw2'",
+        "time.dt=0.03",
+        "time.output_dt=0.02",
+        "time.outputs='interpolate'",
+        "output.checkpoint_every=1.0",
+    ]
+    sc = load(CASES / "leg_D0_cyclic.toml", sets)
+    write, mid = checkpoint.write, tmp_path / "mid.h5"
+
+    def keep_first_mid_run_checkpoint(path, ck):
+        write(path, ck)
+        if 0.0 < ck.time < sc.time.t_end - 0.1 and not mid.exists():
+            shutil.copy(path, mid)
+
+    monkeypatch.setattr(checkpoint, "write", keep_first_mid_run_checkpoint)
+    run_scene(sc, tmp_path / "full", log=lambda *a: None)
+    monkeypatch.setattr(checkpoint, "write", write)
+    t_mid = checkpoint.read(mid).time
+    assert abs(t_mid / 0.03 - round(t_mid / 0.03)) > 1e-6  # an interpolated output time
+    run_scene(sc, tmp_path / "again", log=lambda *a: None, restart=mid)
+    with h5py.File(tmp_path / "full" / "results.h5") as fa:
+        with h5py.File(tmp_path / "again" / "results.h5") as fb:
+            assert bool(fb.attrs["complete"])
+            t = fa["time"][()]
+            np.testing.assert_allclose(fb["time"][()], t, atol=1e-12)
+            a = next(iter(fa["bodies"].values()))["state"][()]
+            b = next(iter(fb["bodies"].values()))["state"][()]
+    before = t <= t_mid + 1e-12
+    np.testing.assert_allclose(b[before], a[before], rtol=0, atol=1e-12)
+    gap = np.max(np.abs(b[~before, :3] - a[~before, :3]))
+    assert 0.0 < gap < 1e-3  # [m]: another step sequence, the same motion
