@@ -18,7 +18,9 @@ def test_configurations_are_valid_scenes_and_options(label, dt):
     sc = load(bt.SCENE, bt.overrides({**bs.MESH, "ts": ts, "dt": dt}, 5.0, extra))
     t = sc.time
     assert t.ts_type == ts and t.dt == dt
-    check_options(t.ts_type, t.dt, t.petsc, t.t_end, t.cfl)  # raises on an unread option
+    check_options(  # raises on an unread option
+        t.ts_type, t.dt, t.petsc, t.t_end, t.cfl, outputs=t.outputs, step_ratio=t.step_ratio
+    )
 
 
 def test_markdown_reports_errors_against_the_same_mesh_reference():

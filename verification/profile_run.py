@@ -1,0 +1,163 @@
+"""Per-part CPU time of a whole run of the seed leg in one configuration of
+:mod:`verification.bench_trade` (``--degree``, ``--n1``, ``--n2``, ``--ts``, ``--dt``,
+``--lag``, ``--adapt``: the keys of its configurations).
+
+Each run is timed whole (the summary's stepping CPU time) and by parts, with a wrapper per
+callable measuring CPU time (``time.process_time``; not ``cProfile``, whose cost per Python
+call would inflate the Python-heavy parts): the coupled residuals and Jacobians as the TS
+calls them (the Jacobian part includes the calls that keep the last one), the recorder at
+the output times, the interpolation of the output states (``time.outputs =
+"interpolate"``), the partial writes of ``results.h5``, the guards after each step; "rest"
+is the stepping time minus these: the LU factorisations and solves, PETSc's TS and
+adaptor, the step callbacks. Medians over ``--rounds`` runs, after one untimed run that
+fills the caches.
+
+Usage: ``python -m verification.profile_run [--period 4] [--degree 4 --n1 2 --n2 4]
+[--ts rosw] [--dt 0.01] [--lag 20] [--adapt 0.01] [--rounds 3] [--json PATH]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import sys
+import tempfile
+import time
+from collections import Counter
+from pathlib import Path
+
+try:
+    import fem_mooring  # noqa: F401
+except ImportError:  # running from a source checkout without installation
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from verification import bench_trade as bt
+
+#: part: (module, class, method) of the callable whose calls are timed
+PARTS = {
+    "coupled residuals": ("fem_mooring.timestepping", "Integrator", "_ifunction"),
+    "coupled Jacobians (built or kept)": ("fem_mooring.timestepping", "Integrator", "_ijacobian"),
+    "recorder at the outputs": ("fem_mooring.output", "Recorder", "__call__"),
+    "interpolated output states": ("fem_mooring.timestepping", "Integrator", "_interpolate"),
+    "partial writes of results.h5": ("fem_mooring.flush", "PeriodicWriter", "_safely"),
+    "guards after each step": ("fem_mooring.timestepping", "Integrator", "_guards"),
+}
+
+
+def _instrument(totals: Counter, calls: Counter) -> list:
+    """Wrap every part's callable; returns what :func:`_restore` puts back."""
+    import importlib
+
+    saved = []
+    for part, (mod, cls, name) in PARTS.items():
+        owner = getattr(importlib.import_module(mod), cls)
+        func = getattr(owner, name)
+        saved.append((owner, name, func))
+
+        def timed(*a, _f=func, _p=part, **k):
+            t0 = time.process_time()
+            try:
+                return _f(*a, **k)
+            finally:
+                totals[_p] += time.process_time() - t0
+                calls[_p] += 1
+
+        setattr(owner, name, timed)
+    return saved
+
+
+def _restore(saved: list) -> None:
+    for owner, name, func in saved:
+        setattr(owner, name, func)
+
+
+def run_once(cfg: dict, period: float) -> dict:
+    """One run: its stepping CPU time, steps, Jacobians and the CPU time of every part."""
+    import logging
+
+    from fem_mooring import scene as scene_mod
+    from fem_mooring.runner import run_scene
+
+    logging.getLogger().setLevel(logging.WARNING)
+    totals, calls = Counter(), Counter()
+    saved = _instrument(totals, calls)
+    try:
+        sc = scene_mod.load(bt.SCENE, bt.overrides(cfg, period))
+        with tempfile.TemporaryDirectory(prefix="fem_mooring_profile_") as tmp:
+            s = run_scene(sc, Path(tmp), log=lambda *a: None)
+    finally:
+        _restore(saved)
+    cpu = float(s["stepping_cpu_time_s"])
+    parts = {p: totals[p] for p in PARTS}
+    parts["rest: LU, TS, adaptor, callbacks"] = cpu - sum(parts.values())
+    return {
+        "stepping_cpu_s": cpu,
+        "steps": s["steps"],
+        "jacobians": (s.get("newton") or {}).get("jacobians"),
+        "outputs": calls["recorder at the outputs"],
+        "parts_s": parts,
+    }
+
+
+def profile(cfg: dict, period: float, rounds: int) -> dict:
+    """Medians over ``rounds`` runs after an untimed one."""
+    run_once(cfg, period)
+    runs = [run_once(cfg, period) for _ in range(rounds)]
+    med = {p: statistics.median(r["parts_s"][p] for r in runs) for p in runs[0]["parts_s"]}
+    return {
+        "config": cfg,
+        "label": bt.label(cfg),
+        "period": period,
+        "stepping_cpu_s": statistics.median(r["stepping_cpu_s"] for r in runs),
+        "steps": runs[0]["steps"],
+        "jacobians": runs[0]["jacobians"],
+        "outputs": runs[0]["outputs"],
+        "parts_s": med,
+        "runs": runs,
+    }
+
+
+def markdown(res: dict) -> str:
+    cpu, n = res["stepping_cpu_s"], res["outputs"]
+    lines = [
+        f"{res['label']}, T_p = {res['period']} s: stepping {cpu:.3f} s CPU, {res['steps']} "
+        f"steps, {res['jacobians']} Jacobians built, {n} outputs",
+        "",
+        "| part | CPU [s] | share | per call |",
+        "|---|---|---|---|",
+    ]
+    for p, v in res["parts_s"].items():
+        per = ""
+        if p == "recorder at the outputs" and n:
+            per = f"{1e6 * v / n:.0f} µs per output"
+        lines.append(f"| {p} | {v:.3f} | {100 * v / cpu:.0f} % | {per} |")
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--period", type=float, default=4.0)
+    ap.add_argument("--degree", type=int, default=4)
+    ap.add_argument("--n1", type=int, default=2)
+    ap.add_argument("--n2", type=int, default=4)
+    ap.add_argument("--ts", default="rosw")
+    ap.add_argument("--dt", type=float, default=0.01)
+    ap.add_argument("--lag", type=int, default=20)
+    ap.add_argument("--adapt", type=float, default=0.01, help="0: a fixed step")
+    ap.add_argument("--rounds", type=int, default=3)
+    ap.add_argument("--json", type=Path)
+    a = ap.parse_args(argv)
+    cfg = {"degree": a.degree, "n1": a.n1, "n2": a.n2, "ts": a.ts, "dt": a.dt, "lag": a.lag}
+    if a.adapt:
+        cfg["adapt"] = a.adapt
+    res = profile(cfg, a.period, a.rounds)
+    print(markdown(res))
+    if a.json:
+        a.json.parent.mkdir(parents=True, exist_ok=True)
+        a.json.write_text(json.dumps(res, indent=1) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
