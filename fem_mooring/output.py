@@ -228,7 +228,7 @@ def write_h5(
         meta: root attributes (``complete``, ``failure``, ``t_reached`` [s], ...);
             ``body_names`` names the ``/bodies`` groups.
         compression: the HDF5 filter of the series (None: none; the partial writes during
-            a run, which a later write replaces, skip gzip: a tenth of the time).
+            a run, which a later write replaces, skip gzip: a seventh of the time).
     """
     import h5py
 
