@@ -195,6 +195,8 @@ class Integrator:
         self.jacobian_lag = int(jacobian_lag)
         self.jacobian_builds = 0
         self.jacobian_reuses = 0
+        #: Jacobians built, by the reason of :meth:`_rebuild_reason`
+        self.jacobian_reasons: dict[str, int] = {}
         self._jac_step: int | None = None
         self._jac_shift = 0.0
         self._jac_slack = None
@@ -278,22 +280,35 @@ class Integrator:
         it = ts.getSNES().getIterationNumber()
         x = X.getArray(readonly=True)
         slack = self._slack_pattern(x) if self.jacobian_lag > 1 else None
-        fresh = (
-            self.jacobian_lag <= 1
-            or self._jac_step is None
-            or self.step_count - self._jac_step >= self.jacobian_lag
-            or abs(a - self._jac_shift) > 1e-12 * abs(a)
-            or it >= 2
-            or (self._jac_slack is not None and not np.array_equal(slack, self._jac_slack))
-        )
-        if not fresh:
+        reason = self._rebuild_reason(a, it, slack)
+        if reason is None:
             self.jacobian_reuses += 1
             return
+        self.jacobian_reasons[reason] = self.jacobian_reasons.get(reason, 0) + 1
         self.system.ijacobian(t, x, Xdot.getArray(readonly=True), a, P)
         if J != P:
             J.assemble()
         self._jac_step, self._jac_shift, self._jac_slack = self.step_count, a, slack
         self.jacobian_builds += 1
+
+    def _rebuild_reason(self, a: float, it: int, slack) -> str | None:
+        """Why the Jacobian is built now (the first that holds), or None to keep it:
+        ``"every"`` (no lag), ``"first"``, ``"age"`` (the lag), ``"shift"`` (a changed
+        step), ``"newton"`` (a slow Newton iteration), ``"slack"`` (a node crossed
+        between slack and taut)."""
+        if self.jacobian_lag <= 1:
+            return "every"
+        if self._jac_step is None:
+            return "first"
+        if self.step_count - self._jac_step >= self.jacobian_lag:
+            return "age"
+        if abs(a - self._jac_shift) > 1e-12 * abs(a):
+            return "shift"
+        if it >= 2:
+            return "newton"
+        if self._jac_slack is not None and not np.array_equal(slack, self._jac_slack):
+            return "slack"
+        return None
 
     def _slack_pattern(self, x: np.ndarray) -> np.ndarray | None:
         """Which cable nodes are slack (|q| ≤ 1) in the state ``x``: a kept Jacobian is
@@ -564,7 +579,8 @@ class Integrator:
     def newton_stats(self) -> dict | None:
         """Implicit types: the Newton iterations, the failed Newton solves and rejected
         steps (each one a step PETSc retried or the end of the run) and the Jacobians
-        built and kept, over the integrator's life; None for explicit types."""
+        built (with the reasons, :meth:`_rebuild_reason`) and kept, over the integrator's
+        life; None for explicit types."""
         if self.explicit:
             return None
         ts = self.ts
@@ -574,6 +590,7 @@ class Integrator:
             "rejections": int(ts.getStepRejections()),
             "jacobians": self.jacobian_builds,
             "jacobian_reuses": self.jacobian_reuses,
+            "jacobian_reasons": dict(self.jacobian_reasons),
         }
 
     @property

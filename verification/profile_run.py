@@ -95,6 +95,7 @@ def run_once(cfg: dict, period: float) -> dict:
         "stepping_cpu_s": cpu,
         "steps": s["steps"],
         "jacobians": (s.get("newton") or {}).get("jacobians"),
+        "jacobian_reasons": (s.get("newton") or {}).get("jacobian_reasons"),
         "outputs": calls["recorder at the outputs"],
         "parts_s": parts,
     }
@@ -112,6 +113,7 @@ def profile(cfg: dict, period: float, rounds: int) -> dict:
         "stepping_cpu_s": statistics.median(r["stepping_cpu_s"] for r in runs),
         "steps": runs[0]["steps"],
         "jacobians": runs[0]["jacobians"],
+        "jacobian_reasons": runs[0]["jacobian_reasons"],
         "outputs": runs[0]["outputs"],
         "parts_s": med,
         "runs": runs,
@@ -122,7 +124,7 @@ def markdown(res: dict) -> str:
     cpu, n = res["stepping_cpu_s"], res["outputs"]
     lines = [
         f"{res['label']}, T_p = {res['period']} s: stepping {cpu:.3f} s CPU, {res['steps']} "
-        f"steps, {res['jacobians']} Jacobians built, {n} outputs",
+        f"steps, {res['jacobians']} Jacobians built ({res.get('jacobian_reasons')}), {n} outputs",
         "",
         "| part | CPU [s] | share | per call |",
         "|---|---|---|---|",

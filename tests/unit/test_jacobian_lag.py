@@ -59,3 +59,19 @@ def test_a_kept_jacobian_is_rebuilt_when_the_slack_pattern_changes(monkeypatch):
     assert flips <= got
     off, _, _ = _built_at(monkeypatch, flips, slack_refresh=False)
     assert not flips & off
+
+
+def test_every_jacobian_built_has_a_reason():
+    s, x0 = line2()
+    integ = Integrator(
+        s, ts_type="bdf", dt=0.01, jacobian_lag=5, energy_guard=False, resolution_guard=False
+    )
+    integ.run(x0, 0.0, [0.1, 0.2])
+    stats = integ.newton_stats()
+    reasons = stats["jacobian_reasons"]
+    assert sum(reasons.values()) == stats["jacobians"] > 1
+    assert reasons["first"] == 1 and reasons.get("age", 0) >= 1  # 20 steps, a lag of 5
+    assert set(reasons) <= {"first", "age", "shift", "newton", "slack"}
+    fresh = Integrator(s, ts_type="bdf", dt=0.01, energy_guard=False, resolution_guard=False)
+    fresh.run(x0, 0.0, [0.05])
+    assert set(fresh.newton_stats()["jacobian_reasons"]) == {"every"}
