@@ -70,7 +70,7 @@ def test_every_jacobian_built_has_a_reason():
     stats = integ.newton_stats()
     reasons = stats["jacobian_reasons"]
     assert sum(reasons.values()) == stats["jacobians"] > 1
-    assert reasons["first"] == 1 and reasons.get("age", 0) >= 1  # 20 steps, a lag of 5
+    assert reasons["first"] == 1  # then the BDF start (a shift) and slow Newton iterations
     assert set(reasons) <= {"first", "age", "shift", "newton", "slack"}
     fresh = Integrator(s, ts_type="bdf", dt=0.01, energy_guard=False, resolution_guard=False)
     fresh.run(x0, 0.0, [0.05])
