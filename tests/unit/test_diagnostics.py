@@ -308,11 +308,14 @@ def test_end_tensions_compiled_plain_queries_and_formula_agree(seed, laws, ramp)
     assert _rel(T, To) < TOL and _rel(tv, tvo) < TOL
     np.testing.assert_array_equal(T, Tp)
     np.testing.assert_array_equal(tv, tvp)
-    for k in range(len(s.lines)):  # the per-end read-outs the recorder used to call
+    # the per-end read-outs the recorder used to call: the trace summed by NumPy's matmul
+    # (its order of the sum varies with the NumPy version), so equal to round-off, which
+    # T(ε) amplifies by |q|/ε ≈ 100 at these strains
+    for k in range(len(s.lines)):
         pair = [s.end_tension(k, 0, x), s.end_tension(k, 1, x)]
-        np.testing.assert_allclose(T[2 * k : 2 * k + 2], pair, rtol=1e-14, atol=0)
+        np.testing.assert_allclose(T[2 * k : 2 * k + 2], pair, rtol=TOL, atol=0)
         vec = end_tension_vector(s, k, x, pair)
-        np.testing.assert_allclose(tv[2 * k : 2 * k + 2], vec, rtol=1e-14, atol=1e-9)
+        np.testing.assert_allclose(tv[2 * k : 2 * k + 2], vec, rtol=TOL, atol=1e-9)
 
 
 @pytest.mark.parametrize("laws", LAWS)
@@ -334,5 +337,5 @@ def test_end_forces_compiled_plain_and_queries_agree(seed, laws, ramp):
         for which in (0, 1):
             if not hasattr(line.ends[which], "velocity"):  # a force end: no holder
                 continue
-            ref = s.end_force(k, which, x)
-            np.testing.assert_allclose(F[2 * k + which], ref, rtol=1e-13, atol=1e-9)
+            ref = s.end_force(k, which, x)  # to round-off (see the test above)
+            np.testing.assert_allclose(F[2 * k + which], ref, rtol=TOL, atol=1e-9)
