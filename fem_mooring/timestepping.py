@@ -13,7 +13,6 @@ wave speed λ, re-evaluated every step (the polynomial law stiffens with strain)
 
 from __future__ import annotations
 
-import math
 import time as _time
 from collections.abc import Callable
 
@@ -22,7 +21,9 @@ from petsc4py import PETSc
 
 from . import compat, guards, petsc_options
 from . import energy as _energy
+from .dense_output import DenseOutput, ladder_step
 from .errors import NumericalFailure, SceneError
+from .kept_jacobian import KeptJacobian
 from .line_kernels import OVERFLOW
 from .petsc_options import first_line as _first_line
 from .petsc_options import option_error, option_field
@@ -64,7 +65,7 @@ def _set_default(opts: PETSc.Options, key: str, value, inserted: list) -> None:
         inserted.append(key)
 
 
-class Integrator:
+class Integrator(KeptJacobian, DenseOutput):
     """Time integration of a cable system with PETSc TS.
 
     Args:
@@ -264,62 +265,6 @@ class Integrator:
         self.rhs_calls += 1
         self.rhs_time += _time.perf_counter() - t0
 
-    def _ijacobian(self, ts, t, X, Xdot, a, J, P):
-        """Assemble the Jacobian, or keep the last one (and its LU factors) when it is fresh.
-
-        The last Jacobian is kept while it is younger than ``jacobian_lag`` steps, was
-        built for the same shift ``a`` (to 1e-12), no cable node has crossed between
-        slack and taut since (:meth:`_slack_pattern`: the law's kink, where the tangent
-        stiffness jumps) and Newton is in its first two iterations of the step; a slow
-        Newton solve (iteration ≥ 2) gets a fresh one. For BDF the residual alone decides
-        the solution (a kept Jacobian only changes how fast Newton converges); a
-        Rosenbrock-W type (``rosw``, a W-method: its order holds with an approximate
-        Jacobian) takes the matrix into its stages, so the answer changes within the
-        scheme's error (docs/performance.md measures it).
-        """
-        it = ts.getSNES().getIterationNumber()
-        x = X.getArray(readonly=True)
-        slack = self._slack_pattern(x) if self.jacobian_lag > 1 else None
-        reason = self._rebuild_reason(a, it, slack)
-        if reason is None:
-            self.jacobian_reuses += 1
-            return
-        self.jacobian_reasons[reason] = self.jacobian_reasons.get(reason, 0) + 1
-        self.system.ijacobian(t, x, Xdot.getArray(readonly=True), a, P)
-        if J != P:
-            J.assemble()
-        self._jac_step, self._jac_shift, self._jac_slack = self.step_count, a, slack
-        self.jacobian_builds += 1
-
-    def _rebuild_reason(self, a: float, it: int, slack) -> str | None:
-        """Why the Jacobian is built now (the first that holds), or None to keep it:
-        ``"every"`` (no lag), ``"first"``, ``"age"`` (the lag), ``"shift"`` (a changed
-        step), ``"newton"`` (a slow Newton iteration), ``"slack"`` (a node crossed
-        between slack and taut)."""
-        if self.jacobian_lag <= 1:
-            return "every"
-        if self._jac_step is None:
-            return "first"
-        if self.step_count - self._jac_step >= self.jacobian_lag:
-            return "age"
-        if abs(a - self._jac_shift) > 1e-12 * abs(a):
-            return "shift"
-        if it >= 2:
-            return "newton"
-        if self._jac_slack is not None and not np.array_equal(slack, self._jac_slack):
-            return "slack"
-        return None
-
-    def _slack_pattern(self, x: np.ndarray) -> np.ndarray | None:
-        """Which cable nodes are slack (|q| ≤ 1) in the state ``x``: a kept Jacobian is
-        rebuilt when a node crossed between slack and taut since it was built (the law's
-        kink; None: not a cable state)."""
-        if not self.slack_refresh:
-            return None
-        nc = getattr(self.system, "cable_size", self.system.size)
-        q = np.asarray(x[:nc]).reshape(-1, 9)[:, 6:9]
-        return np.einsum("ij,ij->i", q, q) <= 1.0
-
     def _prestep(self, ts):
         t = ts.getTime()
         x = ts.getSolution().getArray(readonly=True)
@@ -329,8 +274,7 @@ class Integrator:
             dt = ts.getTimeStep()
             last = self._targets[-1] if self._targets else np.inf
             if self.step_ratio > 1.0 and t + dt < last * (1 - 1e-12):
-                k = math.floor(math.log(dt / self.dt_nominal) / math.log(self.step_ratio) + 1e-9)
-                dt = self.dt_nominal * self.step_ratio**k
+                dt = ladder_step(dt, self.dt_nominal, self.step_ratio)
         elif self.fixed_dt:
             dt = self.dt_nominal
             self.guard.check_fixed(t, dt, x)
@@ -381,29 +325,6 @@ class Integrator:
                 self._callback(target, self._interpolate(ts, target))
             else:  # on the step's end: its state, the interpolant's rate
                 self._callback(t, self._interpolate(ts, t, x))
-
-    def _interpolate(self, ts, t: float, x: np.ndarray | None = None) -> np.ndarray:
-        """The state at ``t`` inside the last step from the TS type's interpolant (``x``:
-        the state there, known), with the cable's rate u_t set to the interpolant's
-        derivative at ``t`` (what the read-outs of the tension's rate term use): a central
-        difference over 1e-4 of the step, one-sided at the step's ends."""
-        if self._out is None:
-            self._out = [self.system.new_vector() for _ in range(3)]
-        u, ua, ub = self._out
-        t0, t1 = ts.getPrevTime(), ts.getTime()
-        h = 1e-4 * (t1 - t0)
-        ta, tb = max(t0, t - h), min(t1, t + h)
-        cable = getattr(self.system, "cable", self.system)
-        if hasattr(cable, "udot") and tb > ta:
-            ts.interpolate(ta, ua)
-            ts.interpolate(tb, ub)
-            n = cable.size
-            rate = (ub.getArray(readonly=True)[:n] - ua.getArray(readonly=True)[:n]) / (tb - ta)
-            cable.udot.x.array[:] = rate
-        if x is not None:
-            return x
-        ts.interpolate(t, u)
-        return u.getArray(readonly=True)
 
     def _guards(self, t: float, x) -> NumericalFailure | None:
         """The energy and front guards after a step (:mod:`fem_mooring.guards`)."""

@@ -1,0 +1,73 @@
+"""Keeping an implicit Jacobian (and its LU factors) across steps (``time.jacobian_lag``).
+
+:class:`KeptJacobian` is a base of :class:`fem_mooring.timestepping.Integrator`: the TS's
+IJacobian callback, which builds the coupled Jacobian or keeps the last one, and the
+reasons it builds one (docs/performance.md, "Rosenbrock-W with a kept Jacobian").
+It uses the integrator's ``system``, ``jacobian_lag``, ``step_count``, ``slack_refresh``
+and its counters.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+class KeptJacobian:
+    """The IJacobian callback of an :class:`~fem_mooring.timestepping.Integrator` that keeps
+    a Jacobian while it is fresh (a base class)."""
+
+    def _ijacobian(self, ts, t, X, Xdot, a, J, P):
+        """Assemble the Jacobian, or keep the last one (and its LU factors) when it is fresh.
+
+        The last Jacobian is kept while it is younger than ``jacobian_lag`` steps, was
+        built for the same shift ``a`` (to 1e-12), no cable node has crossed between
+        slack and taut since (:meth:`_slack_pattern`: the law's kink, where the tangent
+        stiffness jumps) and Newton is in its first two iterations of the step; a slow
+        Newton solve (iteration ≥ 2) gets a fresh one. For BDF the residual alone decides
+        the solution (a kept Jacobian only changes how fast Newton converges); a
+        Rosenbrock-W type (``rosw``, a W-method: its order holds with an approximate
+        Jacobian) takes the matrix into its stages, so the answer changes within the
+        scheme's error (docs/performance.md measures it).
+        """
+        it = ts.getSNES().getIterationNumber()
+        x = X.getArray(readonly=True)
+        slack = self._slack_pattern(x) if self.jacobian_lag > 1 else None
+        reason = self._rebuild_reason(a, it, slack)
+        if reason is None:
+            self.jacobian_reuses += 1
+            return
+        self.jacobian_reasons[reason] = self.jacobian_reasons.get(reason, 0) + 1
+        self.system.ijacobian(t, x, Xdot.getArray(readonly=True), a, P)
+        if J != P:
+            J.assemble()
+        self._jac_step, self._jac_shift, self._jac_slack = self.step_count, a, slack
+        self.jacobian_builds += 1
+
+    def _rebuild_reason(self, a: float, it: int, slack) -> str | None:
+        """Why the Jacobian is built now (the first that holds), or None to keep it:
+        ``"every"`` (no lag), ``"first"``, ``"age"`` (the lag), ``"shift"`` (a changed
+        step), ``"newton"`` (a slow Newton iteration), ``"slack"`` (a node crossed
+        between slack and taut)."""
+        if self.jacobian_lag <= 1:
+            return "every"
+        if self._jac_step is None:
+            return "first"
+        if self.step_count - self._jac_step >= self.jacobian_lag:
+            return "age"
+        if abs(a - self._jac_shift) > 1e-12 * abs(a):
+            return "shift"
+        if it >= 2:
+            return "newton"
+        if self._jac_slack is not None and not np.array_equal(slack, self._jac_slack):
+            return "slack"
+        return None
+
+    def _slack_pattern(self, x: np.ndarray) -> np.ndarray | None:
+        """Which cable nodes are slack (|q| ≤ 1) in the state ``x``: a kept Jacobian is
+        rebuilt when a node crossed between slack and taut since it was built (the law's
+        kink; None: not a cable state)."""
+        if not self.slack_refresh:
+            return None
+        nc = getattr(self.system, "cable_size", self.system.size)
+        q = np.asarray(x[:nc]).reshape(-1, 9)[:, 6:9]
+        return np.einsum("ij,ij->i", q, q) <= 1.0
