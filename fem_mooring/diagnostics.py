@@ -297,7 +297,7 @@ class LineDiagnostics:
         Xd = s.udot.x.array.reshape(-1, 9)
         self.k.end_tensions(
             X, Xd, self.cells, self.weights, self.end_line, self.xi, self.coef, self.ncoef,
-            float(s.slack_ramp), T, tv,
+            float(s.slack_ramp), np.zeros((2, 9)), T, tv,
         )  # fmt: skip
         for k in self.generic:
             from .output import end_tension_vector

@@ -139,28 +139,39 @@ def trace_force(val, qd, xi: float, n: float, c, kref: float, gamma0: float, vb,
 
 
 @kernel
-def end_tensions(X, Xd, cells, weights, end_line, xi, coef, ncoef, ramp: float, T, tv) -> None:
+def end_trace(X, Xd, cells, weights, e: int, rate: bool, val, qd) -> None:
+    """The trace Σ_i weights[e, i] X[cells[e, i]] of end e into ``val`` (9) and, when
+    ``rate``, the trace of q_t from ``Xd`` into ``qd`` (3; zeros otherwise)."""
+    val[:] = 0.0
+    qd[:] = 0.0
+    for i in range(cells.shape[1]):
+        w, m = weights[e, i], cells[e, i]
+        for a in range(9):
+            val[a] += w * X[m, a]
+        if rate:
+            for a in range(3):
+                qd[a] += w * Xd[m, 6 + a]
+
+
+@kernel
+def end_tensions(
+    X, Xd, cells, weights, end_line, xi, coef, ncoef, ramp: float, work, T, tv
+) -> None:
     """Per end e: the tension magnitude ``T[e]`` [N] and vector ``tv[e]`` = T q/|q| [N] of
     the end trace (:meth:`CableQueries.end_tension
     <fem_mooring.system_queries.CableQueries.end_tension>`: T = max(T_e(ε) + ξ r ε̇, 0)
     for ε > 0, else 0, with ε̇ = q·q_t/|q| from ``Xd`` where ``xi[e]`` ≠ 0 and r =
     min(ε/δ, 1) the slack ramp of width ``ramp`` = δ, 1 when δ = 0).  ``cells[e]`` and
     ``weights[e]``: the end element's nodes and trace weights; ``end_line[e]`` its line.
-    Ends of a line with ``ncoef`` = 0 are left as they are."""
+    ``work``: scratch of shape (2, 9).  Ends of a line with ``ncoef`` = 0 are left as they
+    are."""
+    val, qd = work[0], work[1]
     for e in range(len(end_line)):
         k = end_line[e]
         if ncoef[k] == 0:
             continue
-        qx, qy, qz, dx, dy, dz = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
-        for j in range(cells.shape[1]):
-            m, w = cells[e, j], weights[e, j]
-            qx += w * X[m, 6]
-            qy += w * X[m, 7]
-            qz += w * X[m, 8]
-            if xi[e] != 0.0:
-                dx += w * Xd[m, 6]
-                dy += w * Xd[m, 7]
-                dz += w * Xd[m, 8]
+        end_trace(X, Xd, cells, weights, e, xi[e] != 0.0, val, qd)
+        qx, qy, qz, dx, dy, dz = val[6], val[7], val[8], qd[0], qd[1], qd[2]
         nq = math.sqrt(qx * qx + qy * qy + qz * qz)
         eps = nq - 1.0
         t = 0.0
@@ -192,15 +203,7 @@ def end_forces(
         k = end_line[e]
         if ncoef[k] == 0:
             continue
-        val[:] = 0.0
-        qd[:] = 0.0
-        for j in range(cells.shape[1]):
-            m, w = cells[e, j], weights[e, j]
-            for c in range(9):
-                val[c] += w * X[m, c]
-            if xi[e] != 0.0:
-                for c in range(3):
-                    qd[c] += w * Xd[m, 6 + c]
+        end_trace(X, Xd, cells, weights, e, xi[e] != 0.0, val, qd)
         damp = xi[e]
         if damp != 0.0 and ramp > 0.0:
             eps = math.sqrt(val[6] * val[6] + val[7] * val[7] + val[8] * val[8]) - 1.0
@@ -319,14 +322,7 @@ def end_powers(X, Xd, cells, weights, line, kind, normal, vec, xi, coef, ncoef, 
         b = vec[e]
         if kind[e] == FREE or (b[0] == 0.0 and b[1] == 0.0 and b[2] == 0.0):
             continue
-        val[:] = 0.0
-        qd[:] = 0.0
-        for i in range(cells.shape[1]):
-            w, m = weights[e, i], cells[e, i]
-            for a in range(9):
-                val[a] += w * X[m, a]
-            for a in range(3):
-                qd[a] += w * Xd[m, 6 + a]
+        end_trace(X, Xd, cells, weights, e, True, val, qd)
         k = line[e]
         if kind[e] == MOTION:
             trace_force(val, qd, xi[e], normal[e], coef[k, : ncoef[k]], kref[k], gamma0[k], b, f)
