@@ -136,7 +136,23 @@ class TimedSlots:
                 c[s : s + 3] = f
 
 
-class FusedCoupledRHS:
+class LazyPack:
+    """The forms' constants packed at the first call after :meth:`refresh` (a base of the
+    fused calls; it uses their ``timed`` :class:`TimedSlots`)."""
+
+    def refresh(self) -> None:
+        """Pack every constant of the forms from its ``fem.Constant`` at the next call (a
+        run that never calls this object, e.g. an implicit one for the explicit call, does
+        not pack them at every step)."""
+        self._stale = True
+
+    def _pack(self) -> None:
+        if self._stale:
+            self.timed.refresh()
+            self._stale = False
+
+
+class FusedCoupledRHS(LazyPack):
     """``rhs(t, x, out)`` of a :class:`fem_mooring.coupling.CoupledSystem` in one call.
 
     Args:
@@ -202,17 +218,6 @@ class FusedCoupledRHS:
             self._bal, self.att, self.bint, self.bflt, self.pos, self.vel, self.end_force,
             self.forces,
         )  # fmt: skip
-
-    def refresh(self) -> None:
-        """Pack every constant of the forms from its ``fem.Constant`` at the next call (a
-        run that never calls this object, e.g. an implicit one for the explicit call, does
-        not pack them at every step)."""
-        self._stale = True
-
-    def _pack(self) -> None:
-        if self._stale:
-            self.timed.refresh()
-            self._stale = False
 
     # ------------------------------------------------------------------- call ----------
     def rhs(self, t: float, x: np.ndarray, out: np.ndarray) -> bool:

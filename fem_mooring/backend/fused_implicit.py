@@ -32,7 +32,7 @@ import numpy as np
 
 from .. import coupling_kernels as ck
 from ..mesh import END, START
-from .fused import TimedSlots, body_reason, body_tables
+from .fused import LazyPack, TimedSlots, body_reason, body_tables
 
 
 def make_fused_implicit(coupled) -> tuple[FusedCoupledIFunction | None, str | None]:
@@ -55,7 +55,7 @@ def make_fused_implicit(coupled) -> tuple[FusedCoupledIFunction | None, str | No
     return FusedCoupledIFunction(coupled), None
 
 
-class FusedCoupledIFunction:
+class FusedCoupledIFunction(LazyPack):
     """``ifunction(t, x, xdot, out)`` of a :class:`fem_mooring.coupling.CoupledSystem` in
     one call.
 
@@ -104,17 +104,6 @@ class FusedCoupledIFunction:
         self.timed = TimedSlots(self.cable, self.coupled.attachments, parts)
         self._parts = (p0.fsum, p1.fsum, *p0.data, p0.consts, *p1.data, p1.consts, len(parts))
         self.refresh()
-
-    def refresh(self) -> None:
-        """Pack every constant of the forms from its ``fem.Constant`` at the next call (a
-        run that never calls this object, e.g. an implicit one for the explicit call, does
-        not pack them at every step)."""
-        self._stale = True
-
-    def _pack(self) -> None:
-        if self._stale:
-            self.timed.refresh()
-            self._stale = False
 
     def _balance(self) -> np.ndarray:
         """The cable system's static balance as one vector added to F (zeros: none)."""
