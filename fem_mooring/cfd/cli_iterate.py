@@ -34,6 +34,12 @@ def add_iterate(acts, common) -> None:
     a.add_argument("--tol", type=float, default=0.02, help="relative change to stop, e.g. 0.02")
     a.add_argument("--max-iter", type=int, default=5, help="most iterations, e.g. 5")
     a.add_argument(
+        "--relax",
+        type=float,
+        default=1.0,
+        help="under-relaxation of the coefficients carried forward, in (0, 1], e.g. 0.5",
+    )
+    a.add_argument(
         "--set",
         action="append",
         default=[],
@@ -75,7 +81,13 @@ def run_iterate(args) -> int:
     try:
         foam.require()
         res = iterate.iterate(
-            args.scene, args.out, buoy=args.buoy, cfd=cfd, tol=args.tol, max_iter=args.max_iter
+            args.scene,
+            args.out,
+            buoy=args.buoy,
+            cfd=cfd,
+            tol=args.tol,
+            max_iter=args.max_iter,
+            relax=args.relax,
         )
     except foam.FoamMissing as exc:
         print(f"fem-mooring: error: {exc}", file=sys.stderr)

@@ -4,8 +4,11 @@
 buoy's last periods in OpenFOAM and record the loads; (c) identify C_M1, C_M2, C_D1, C_D2
 from the CFD loads on that motion (:func:`inverse.identify_cfd`, Eqs. 30-36); (d) rerun the
 leg with them; repeat until no coefficient changes by more than ``tol`` (relative).
-Each step is resumable: a complete leg run is kept, a CFD run resumes from its latest time.
-``iterations.json`` is rewritten after every iteration.
+With ``relax`` = ω < 1 the next coefficients are under-relaxed, C_in + ω (C_out − C_in)
+(a fixed point of the plain iteration is one of the relaxed iteration too).
+Each step is resumable: a complete leg run is kept, a CFD run resumes from its latest time,
+and the iterations recorded in ``iterations.json`` (rewritten after every iteration) are
+taken as done, so a rerun with another ω relaxes only the iterations still to come.
 """
 
 from __future__ import annotations
@@ -53,6 +56,38 @@ def run_leg(scene: Path, out: Path, sets: list[str]) -> Path:
     return Path(out) / "results.h5"
 
 
+def _next_in(row: dict) -> dict[str, float]:
+    """The coefficients into the iteration after ``row`` (its relaxation, 1 if unrecorded)."""
+    w = float(row.get("relax", 1.0))
+    a, b = row["coefficients_in"], row["coefficients_out"]
+    return {c: a[c] + w * (b[c] - a[c]) for c in SCALE_KEYS}
+
+
+def _history(out: Path, buoy: str, relax: float) -> tuple[dict[str, float], list[dict]]:
+    """The recorded rows of ``iterations.json`` and the coefficients into the next one."""
+    f = out / "iterations.json"
+    rows = json.loads(f.read_text())["rows"] if f.exists() else []
+    if rows:
+        rows[-1]["relax"] = relax  # the step out of the last row is this call's (pinned below)
+    return (_next_in(rows[-1]) if rows else dnv(buoy)), rows
+
+
+def _pin(folder: Path, coefficients: dict[str, float]) -> None:
+    """Record the coefficients an iteration runs with; refuse a folder run with others."""
+    f = folder / "coefficients_in.json"
+    if f.exists():
+        old = json.loads(f.read_text())
+        if any(abs(old[c] - coefficients[c]) > 1e-12 * abs(coefficients[c]) for c in SCALE_KEYS):
+            raise SceneError(
+                "--out",
+                f"{folder} was started with other coefficients ({old}); this call would run it "
+                f"with {coefficients}: give a new --out or remove {folder}",
+            )
+        return
+    folder.mkdir(parents=True, exist_ok=True)
+    f.write_text(json.dumps(coefficients, indent=1) + "\n")
+
+
 def iterate(
     scene: Path,
     out: Path,
@@ -62,6 +97,7 @@ def iterate(
     leg: Callable[[Path, Path, list[str]], Path] = run_leg,
     tol: float = 0.02,
     max_iter: int = 5,
+    relax: float = 1.0,
 ) -> dict:
     """Iterate (a)-(d) to a fixed point of the coefficients.
 
@@ -70,7 +106,8 @@ def iterate(
         buoy: its buoy's name (for the DNV start and the scale factors).
         cfd: ``cfd(results_h5, folder) -> summary`` with ``inverse_quad`` (one CFD run).
         leg: ``leg(scene, folder, sets) -> results_h5``.  tol: relative change [-].
-        max_iter: most iterations.
+        max_iter: most iterations (the recorded ones included).
+        relax: under-relaxation ω in (0, 1] of the coefficients carried forward [-].
     Returns:
         ``{"converged", "iterations", "coefficients", "rows"}`` (also ``iterations.json``).
     """
@@ -78,11 +115,17 @@ def iterate(
         raise SceneError(
             "iterate", f"tol in (0, 1) and max_iter in [1, 50] needed; got {tol}, {max_iter}"
         )
+    if not 0 < relax <= 1:
+        raise SceneError("--relax", f"an under-relaxation in (0, 1] needed; got {relax}")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    current, rows = dnv(buoy), []
-    result = {"converged": False, "iterations": 0, "coefficients": current, "rows": rows}
-    for k in range(1, max_iter + 1):
+    current, rows = _history(out, buoy, relax)
+    result = {"converged": False, "iterations": len(rows), "coefficients": current, "rows": rows}
+    if rows and rows[-1]["change"] < tol:
+        result.update(converged=True, coefficients=rows[-1]["coefficients_out"])
+        return result
+    for k in range(len(rows) + 1, max_iter + 1):
+        _pin(out / f"it{k}", current)
         h5 = leg(scene, out / f"it{k}" / "leg", scale_sets(buoy, current))
         summary = cfd(h5, out / f"it{k}" / "cfd")
         new = {c: float(summary["inverse_quad"]["coefficients"][c]) for c in SCALE_KEYS}
@@ -93,6 +136,7 @@ def iterate(
                 "coefficients_in": current,
                 "coefficients_out": new,
                 "change": change,
+                "relax": relax,
                 "cost": summary.get("cost"),
             }
         )
@@ -100,5 +144,5 @@ def iterate(
         (out / "iterations.json").write_text(json.dumps(result, indent=1) + "\n")
         if change < tol:
             break
-        current = new
+        current = _next_in(rows[-1])
     return result

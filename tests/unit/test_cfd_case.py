@@ -487,6 +487,57 @@ def test_the_iteration_stops_at_the_fixed_point_of_a_contracting_reference(tmp_p
     assert json.loads((tmp_path / "it" / "iterations.json").read_text())["iterations"] == len(seen)
 
 
+def _reflecting(iterate, target, seen):
+    """A stand-in CFD that returns the mirror image of its input about C*: the plain
+    iteration oscillates between two points for ever, ω = 1/2 lands on C* in one step."""
+
+    def leg(scene, out, sets):
+        seen.append(dict(s.split("=") for s in sets))
+        return out / "results.h5"
+
+    def cfd(h5, out):
+        now = {
+            k: float(seen[-1][f"bodies.0.{v}"]) * iterate.dnv("D0")[k]
+            for k, v in iterate.SCALE_KEYS.items()
+        }
+        return {"inverse_quad": {"coefficients": {k: 2 * target[k] - now[k] for k in now}}}
+
+    return leg, cfd
+
+
+def test_under_relaxation_settles_an_oscillating_iteration_and_resumes_from_its_record(
+    tmp_path,
+):
+    from fem_mooring.cfd import iterate
+    from fem_mooring.errors import SceneError
+
+    target = {"C_M1": 0.66, "C_M2": 0.57, "C_D1": 0.73, "C_D2": 1.2}
+    seen = []
+    leg, cfd = _reflecting(iterate, target, seen)
+    out = tmp_path / "it"
+    plain = iterate.iterate(tmp_path / "l.toml", out, buoy="D0", cfd=cfd, leg=leg, max_iter=3)
+    assert not plain["converged"] and len(seen) == 3
+    assert plain["rows"][2]["coefficients_in"] == pytest.approx(iterate.dnv("D0"))
+    # the rerun keeps the three recorded iterations and relaxes the step out of the third
+    res = iterate.iterate(
+        tmp_path / "l.toml", out, buoy="D0", cfd=cfd, leg=leg, max_iter=6, relax=0.5
+    )
+    assert len(seen) == 4 and res["converged"] and res["iterations"] == 4
+    rows = json.loads((out / "iterations.json").read_text())["rows"]
+    assert [r["relax"] for r in rows] == [1.0, 1.0, 0.5, 0.5]
+    assert rows[3]["change"] < 1e-8
+    assert rows[3]["coefficients_in"] == pytest.approx(target)
+    assert json.loads((out / "it4" / "coefficients_in.json").read_text()) == pytest.approx(target)
+    # a folder started with other coefficients is refused, naming it
+    (out / "iterations.json").write_text(json.dumps({"rows": rows[:3]}))
+    with pytest.raises(SceneError, match="it4 was started with other coefficients"):
+        iterate.iterate(
+            tmp_path / "l.toml", out, buoy="D0", cfd=cfd, leg=leg, max_iter=6, relax=0.25
+        )
+    with pytest.raises(SceneError, match="--relax"):
+        iterate.iterate(tmp_path / "l.toml", out, buoy="D0", cfd=cfd, leg=leg, relax=1.5)
+
+
 def test_yplus_rows_of_restarts_and_the_moment_about_the_moving_centre(tmp_path):
     for t0, rows in (
         ("0", [(0.5, 10, 300, 100), (1.0, 11, 310, 101)]),
