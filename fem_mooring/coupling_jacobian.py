@@ -41,6 +41,8 @@ class _BodyPlan:
         self.rowpos = [np.searchsorted(self.erows, r) for r in ends]
         self.cols = self.cols.astype(PETSc.IntType)
         self.erows = self.erows.astype(PETSc.IntType)
+        #: (matrix, CSR positions of the three blocks) once a CSR matrix was seen
+        self.pos: tuple | None = None
 
 
 class CoupledJacobian:
@@ -53,7 +55,7 @@ class CoupledJacobian:
             plans = self._body_plans = [_BodyPlan(self, i) for i in range(len(self.bodies))]
         return plans
 
-    def _force_sensitivity(self, i: int, x, xdot, a: float):
+    def _force_sensitivity(self, i: int, x, xdot):
         """The end force of attachment ``i`` [N] and its derivatives (chain-rule factors).
 
         The force is a function of the end trace (r, v, q), of the trace of q_t (when the
@@ -62,8 +64,8 @@ class CoupledJacobian:
         v_b, which enter linearly).
 
         Returns:
-            ``(F (3,), dF/d trace (3, 9) with a dF/dq_t added to the q columns,
-            dF/dv_b (3, 3))``.
+            ``(F (3,), dF/d trace (3, 9), dF/dq_t (3, 3) (zeros without damping),
+            dF/dv_b (3, 3))``: the q_t columns enter J times the shift a.
         """
         at, cable = self.attachments[i], self.cable
         k, which = at.line, at.which
@@ -74,7 +76,7 @@ class CoupledJacobian:
         qd = w @ xdot[: self.nc].reshape(-1, 9)[nodes, 6:9] if xi else None
         vb = np.array(cable.lines[k].ends[which].velocity.value, dtype=float)
         f0 = cable.trace_force(k, which, val, qd, xi, vb)
-        dtr, dvb = np.zeros((3, 9)), np.empty((3, 3))
+        dtr, dqt, dvb = np.zeros((3, 9)), np.zeros((3, 3)), np.empty((3, 3))
         for c in range(3, 9):  # r does not enter the force
             vp, vm = val.copy(), val.copy()
             vp[c] += 1e-6 * max(1.0, abs(val[c]))
@@ -89,11 +91,11 @@ class CoupledJacobian:
                 qp = qd.copy()
                 qp[c] += 1e-7 * max(1.0, abs(qd[c]))
                 df = cable.trace_force(k, which, val, qp, xi, vb) - f0
-                dtr[:, 6 + c] += a * df / (qp[c] - qd[c])
+                dqt[:, c] = df / (qp[c] - qd[c])
             bp = vb.copy()
             bp[c] += 1e-7 * max(1.0, abs(vb[c]))
             dvb[:, c] = (cable.trace_force(k, which, val, qd, xi, bp) - f0) / (bp[c] - vb[c])
-        return f0, dtr, dvb
+        return f0, dtr, dqt, dvb
 
     def _end_rows(self, at: Attachment) -> np.ndarray:
         """The cable rows of the end element of an attachment (its end data enter them
@@ -164,8 +166,9 @@ class CoupledJacobian:
                     out[i][:, c] = (fp[rows[i]] - base[rows[i]]) / h
         return out
 
-    def _body_block(self, t, x, xdot, a: float, P) -> None:
-        """Every body's rows and columns, by the chain rule (paper Eqs. 9, 16–17).
+    def _body_parts(self, t, x, xdot) -> list[tuple]:
+        """Every body's rows and columns by the chain rule (paper Eqs. 9, 16–17), as the
+        two parts of J = A + a B.
 
         A body state U acts on the lines only through the positions and velocities d of
         its attachment points, and on its own rows through U and the end forces T (which
@@ -178,35 +181,65 @@ class CoupledJacobian:
 
         Each factor is small: the body's derivatives from :mod:`buoy.linear`, the force's
         from :meth:`_force_sensitivity`; no coupled residual per column.
+
+        Returns:
+            per body ``(plan, bb, br, br_b, eb)``: the body × body block's A part (its B
+            part is I), the body × end-node block's A and B parts, the end-rows × body
+            block (A only).
         """
         dFc = self._end_data_sensitivity(t, x, xdot) if self.attachments else []
-        eye = a * np.eye(self.STATE)
+        out = []
         for ib, (b, plan) in enumerate(zip(self.bodies, self._plans(), strict=True)):
             U = self.body_state(x, ib)
-            sens = [self._force_sensitivity(i, x, xdot, a) for i in plan.atts]
+            sens = [self._force_sensitivity(i, x, xdot) for i in plan.atts]
             forces = np.zeros((b.n_attachments, 3))
-            for i, (f0, _, _) in zip(plan.atts, sens, strict=True):
-                forces[self.attachments[i].point] += f0
+            for i, sn in zip(plan.atts, sens, strict=True):
+                forces[self.attachments[i].point] += sn[0]
             _, dR, dT = linear.rhs_jacobian(b, t, U, forces)
             _, _, D = linear.attachment_jacobian(b, U)
-            bb = eye - dR
+            bb = -dR
             br = np.zeros((self.STATE, plan.cols.size))
+            br_b = np.zeros_like(br)
             eb = np.zeros((plan.erows.size, self.STATE))
             for k, i in enumerate(plan.atts):
                 at = self.attachments[i]
-                _, dtr, dvb = sens[k]
+                _, dtr, dqt, dvb = sens[k]
                 RT = dT[:, at.point, :]
                 bb -= RT @ (dvb @ D[at.point, 3:, :])
-                blk = -RT @ dtr
+                blk, blk_b = -RT @ dtr, -RT @ dqt
                 w = self.cable.lines[at.line].end_weights[at.which]
                 for wn, off in zip(w, plan.colpos[k], strict=True):
                     br[:, off : off + 9] += wn * blk
+                    br_b[:, off + 6 : off + 9] += wn * blk_b
                 eb[plan.rowpos[k]] += dFc[i] @ D[at.point]
-            ins = PETSc.InsertMode.INSERT_VALUES
-            P.setValues(plan.rows, plan.rows, bb, addv=ins)
+            out.append((plan, bb, br, br_b, eb))
+        return out
+
+    def _body_block(self, t, x, xdot, a: float, P) -> None:
+        """Every body's rows and columns for the shift ``a`` into ``P``
+        (:meth:`_body_parts`, by ``setValues``)."""
+        ins = PETSc.InsertMode.INSERT_VALUES
+        for plan, bb, br, br_b, eb in self._body_parts(t, x, xdot):
+            P.setValues(plan.rows, plan.rows, bb + a * np.eye(self.STATE), addv=ins)
             if plan.cols.size:
-                P.setValues(plan.rows, plan.cols, br, addv=ins)
+                P.setValues(plan.rows, plan.cols, br + a * br_b, addv=ins)
                 P.setValues(plan.erows, plan.rows, eb, addv=ins)
+
+    def _body_into_parts(self, t, x, xdot, A, B, P) -> None:
+        """Every body's rows and columns into the CSR parts ``A``, ``B`` of ``P``."""
+        be = self.cable.implicit_backend
+        for plan, bb, br, br_b, eb in self._body_parts(t, x, xdot):
+            if plan.pos is None or plan.pos[0] is not P:
+                plan.pos = (
+                    P,
+                    be.positions(P, plan.rows, plan.rows),
+                    be.positions(P, plan.rows, plan.cols),
+                    be.positions(P, plan.erows, plan.rows),
+                )
+            _, pbb, pbr, peb = plan.pos
+            A[pbb], B[pbb] = bb, np.eye(self.STATE)
+            A[pbr], B[pbr] = br, br_b
+            A[peb], B[peb] = eb, 0.0
 
     def _coupling_columns(self) -> list[int]:
         cols = list(range(self.nc, self.size))
@@ -260,8 +293,12 @@ class CoupledJacobian:
 
     def ijacobian(self, t, x, xdot, a, P) -> None:
         """Cable block from UFL; the body rows and columns by the chain rule
-        (:meth:`_body_block`)."""
+        (:meth:`_body_parts`). On a backend writing P's CSR values the two parts of
+        J = A + a B are kept for :meth:`reshift`."""
         nc = self.nc
+        be = self.cable.implicit_backend
+        if self._Jc is None:
+            be.forget(P)
         P.zeroEntries()
         if not np.all(np.isfinite(x[nc:])):  # the residual is NaN (ifunction): no solve
             P.assemble()
@@ -269,11 +306,18 @@ class CoupledJacobian:
         self.set_end_data(x)
         if self._Jc is None:  # the cable block straight into P's CSR values
             self.cable.update_time(t)
-            self.cable.implicit_backend.add_jacobian(x[:nc], xdot[:nc], a, P)
-        else:
-            self.cable.ijacobian(t, x[:nc], xdot[:nc], a, self._Jc)
-            ia, ja, va = self._Jc.getValuesCSR()  # the cable rows in one call (no body rows)
-            ia = np.concatenate([ia, np.full(self.size - nc, ia[-1], dtype=ia.dtype)])
-            P.setValuesCSR(ia, ja, va, addv=PETSc.InsertMode.INSERT_VALUES)
+            A, B = be.jacobian_parts(x[:nc], xdot[:nc], P)
+            self._body_into_parts(t, x, xdot, A, B, P)
+            be.combine(P, A, B, a, keep=True)
+            return
+        self.cable.ijacobian(t, x[:nc], xdot[:nc], a, self._Jc)
+        ia, ja, va = self._Jc.getValuesCSR()  # the cable rows in one call (no body rows)
+        ia = np.concatenate([ia, np.full(self.size - nc, ia[-1], dtype=ia.dtype)])
+        P.setValuesCSR(ia, ja, va, addv=PETSc.InsertMode.INSERT_VALUES)
         self._body_block(t, x, xdot, a, P)
         P.assemble()
+
+    def reshift(self, a: float, P) -> bool:
+        """The last Jacobian for another shift, J = A + a B from its kept parts, into
+        ``P`` (assembled); False when the parts are not kept (a copied cable block)."""
+        return self._Jc is None and self.cable.implicit_backend.reshift(a, P)

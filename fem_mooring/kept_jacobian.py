@@ -19,12 +19,16 @@ class KeptJacobian:
     def _ijacobian(self, ts, t, X, Xdot, a, J, P):
         """Assemble the Jacobian, or keep the last one (and its LU factors) when it is fresh.
 
-        The last Jacobian is kept while it is younger than ``jacobian_lag`` steps, was
-        built for the same shift ``a`` (to 1e-12), no cable node has crossed between
-        slack and taut since (:meth:`_slack_pattern`: the law's kink, where the tangent
-        stiffness jumps) and Newton is in its first two iterations of the step; a slow
-        Newton solve (iteration ≥ 2) gets a fresh one. For BDF the residual alone decides
-        the solution (a kept Jacobian only changes how fast Newton converges); a
+        The last Jacobian is kept while it is younger than ``jacobian_lag`` steps, no
+        cable node has crossed between slack and taut since (:meth:`_slack_pattern`: the
+        law's kink, where the tangent stiffness jumps) and Newton is in its first two
+        iterations of the step; a slow Newton solve (iteration ≥ 2) gets a fresh one.
+        A kept Jacobian asked for another shift ``a`` (a changed step) is recombined,
+        J = ∂F/∂u + a ∂F/∂u_t from its two parts at the state it was built for
+        (``system.reshift``; the LU is refactored, nothing assembled), where the system
+        keeps the parts; otherwise it is rebuilt (reason ``"shift"``). For BDF the
+        residual alone decides the solution (a kept Jacobian only changes how fast Newton
+        converges); a
         Rosenbrock-W type (``rosw``, a W-method: its order holds with an approximate
         Jacobian) takes the matrix into its stages, so the answer changes within the
         scheme's error (docs/performance.md measures it).
@@ -36,6 +40,12 @@ class KeptJacobian:
         if reason is None:
             self.jacobian_reuses += 1
             return
+        if reason == "shift" and self.system.reshift(a, P):
+            if J != P:
+                J.assemble()
+            self._jac_shift = a
+            self.jacobian_reshifts += 1
+            return
         self.jacobian_reasons[reason] = self.jacobian_reasons.get(reason, 0) + 1
         self.system.ijacobian(t, x, Xdot.getArray(readonly=True), a, P)
         if J != P:
@@ -45,21 +55,21 @@ class KeptJacobian:
 
     def _rebuild_reason(self, a: float, it: int, slack) -> str | None:
         """Why the Jacobian is built now (the first that holds), or None to keep it:
-        ``"every"`` (no lag), ``"first"``, ``"age"`` (the lag), ``"shift"`` (a changed
-        step), ``"newton"`` (a slow Newton iteration), ``"slack"`` (a node crossed
-        between slack and taut)."""
+        ``"every"`` (no lag), ``"first"``, ``"age"`` (the lag), ``"newton"`` (a slow
+        Newton iteration), ``"slack"`` (a node crossed between slack and taut),
+        ``"shift"`` (only the step changed: recombined where the parts are kept)."""
         if self.jacobian_lag <= 1:
             return "every"
         if self._jac_step is None:
             return "first"
         if self.step_count - self._jac_step >= self.jacobian_lag:
             return "age"
-        if abs(a - self._jac_shift) > 1e-12 * abs(a):
-            return "shift"
         if it >= 2:
             return "newton"
         if self._jac_slack is not None and not np.array_equal(slack, self._jac_slack):
             return "slack"
+        if abs(a - self._jac_shift) > 1e-12 * abs(a):
+            return "shift"
         return None
 
     def _slack_pattern(self, x: np.ndarray) -> np.ndarray | None:

@@ -453,3 +453,8 @@ class CableSystem(CableQueries):
         """Assemble ∂F/∂u + a ∂F/∂u_t into ``P`` (a matrix of :meth:`create_jacobian`)."""
         self.update_time(t)
         self.implicit_backend.ijacobian(x, xdot, a, P)
+
+    def reshift(self, a: float, P: PETSc.Mat) -> bool:
+        """The last Jacobian for the shift ``a`` from its kept parts (False: not kept)."""
+        reshift = getattr(self.implicit_backend, "reshift", None)
+        return bool(reshift and reshift(a, P))

@@ -196,6 +196,8 @@ class Integrator(KeptJacobian, DenseOutput):
         self.jacobian_lag = int(jacobian_lag)
         self.jacobian_builds = 0
         self.jacobian_reuses = 0
+        #: kept Jacobians recombined for a new shift (:meth:`_ijacobian`)
+        self.jacobian_reshifts = 0
         #: Jacobians built, by the reason of :meth:`_rebuild_reason`
         self.jacobian_reasons: dict[str, int] = {}
         self._jac_step: int | None = None
@@ -500,8 +502,8 @@ class Integrator(KeptJacobian, DenseOutput):
     def newton_stats(self) -> dict | None:
         """Implicit types: the Newton iterations, the failed Newton solves and rejected
         steps (each one a step PETSc retried or the end of the run) and the Jacobians
-        built (with the reasons, :meth:`_rebuild_reason`) and kept, over the integrator's
-        life; None for explicit types."""
+        built (with the reasons, :meth:`_rebuild_reason`), recombined for a new shift and
+        kept, over the integrator's life; None for explicit types."""
         if self.explicit:
             return None
         ts = self.ts
@@ -511,6 +513,7 @@ class Integrator(KeptJacobian, DenseOutput):
             "rejections": int(ts.getStepRejections()),
             "jacobians": self.jacobian_builds,
             "jacobian_reuses": self.jacobian_reuses,
+            "jacobian_reshifts": self.jacobian_reshifts,
             "jacobian_reasons": dict(self.jacobian_reasons),
         }
 

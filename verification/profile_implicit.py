@@ -37,7 +37,7 @@ from verification import bench_implicit as bi
 PARTS = {
     "coupled Jacobian": ("dynamic", "ijacobian"),
     "  cable block (compiled, into the CSR values)": ("backend", "add_jacobian"),
-    "  body rows and columns": ("dynamic", "_body_block"),
+    "  body rows and columns": ("dynamic", "_body_parts"),
     "    ∂F_cable/∂v_b (cable residuals)": ("dynamic", "_end_data_sensitivity"),
     "    end-force derivatives": ("dynamic", "_force_sensitivity"),
     "    body rhs derivatives": ("linear", "rhs_jacobian"),

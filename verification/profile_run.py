@@ -96,6 +96,7 @@ def run_once(cfg: dict, period: float) -> dict:
         "steps": s["steps"],
         "jacobians": (s.get("newton") or {}).get("jacobians"),
         "jacobian_reasons": (s.get("newton") or {}).get("jacobian_reasons"),
+        "jacobian_reshifts": (s.get("newton") or {}).get("jacobian_reshifts"),
         "outputs": calls["recorder at the outputs"],
         "parts_s": parts,
     }
@@ -114,6 +115,7 @@ def profile(cfg: dict, period: float, rounds: int) -> dict:
         "steps": runs[0]["steps"],
         "jacobians": runs[0]["jacobians"],
         "jacobian_reasons": runs[0]["jacobian_reasons"],
+        "jacobian_reshifts": runs[0]["jacobian_reshifts"],
         "outputs": runs[0]["outputs"],
         "parts_s": med,
         "runs": runs,
@@ -124,7 +126,8 @@ def markdown(res: dict) -> str:
     cpu, n = res["stepping_cpu_s"], res["outputs"]
     lines = [
         f"{res['label']}, T_p = {res['period']} s: stepping {cpu:.3f} s CPU, {res['steps']} "
-        f"steps, {res['jacobians']} Jacobians built ({res.get('jacobian_reasons')}), {n} outputs",
+        f"steps, {res['jacobians']} Jacobians built ({res.get('jacobian_reasons')}), "
+        f"{res.get('jacobian_reshifts')} recombined for a new shift, {n} outputs",
         "",
         "| part | CPU [s] | share | per call |",
         "|---|---|---|---|",

@@ -45,6 +45,8 @@ class _Layout:
         self.vals = np.zeros(keys.size, dtype=PETSc.ScalarType)
         self.source = None
         self.pos: list[np.ndarray] = []
+        #: the parts (A, B) of the last J = A + a B written, for another shift
+        self.parts: tuple[np.ndarray, np.ndarray] | None = None
 
     def locate(self, part_keys: list[np.ndarray], source) -> None:
         """The CSR index of every element-matrix entry of each part of J."""
@@ -189,11 +191,66 @@ class CompiledImplicit:
         return self._poff
 
     def ijacobian(self, x: np.ndarray, xdot: np.ndarray, a: float, P: PETSc.Mat) -> None:
-        """∂F/∂u + a ∂F/∂u_t into ``P`` (a matrix of :meth:`create_matrix`), assembled."""
+        """∂F/∂u + a ∂F/∂u_t into ``P`` (a matrix of :meth:`create_matrix`), assembled;
+        its parts kept for :meth:`reshift`."""
+        A, B = self.jacobian_parts(x, xdot, P)
+        self.combine(P, A, B, a, keep=True)
+
+    # ------------------------------------------------- the two parts of J in the shift ---
+    def jacobian_parts(
+        self, x: np.ndarray, xdot: np.ndarray, P: PETSc.Mat
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """The parts A = ∂F/∂u and B = ∂F/∂u_t of J = A + a B, in ``P``'s CSR layout.
+
+        The kernels evaluate J for a given shift; J is affine in a, so A = J(0) and
+        B = J(1) − J(0) (B to round-off relative to A). ``P``'s values are left
+        undefined; :meth:`combine` writes a J from the parts.
+        """
         lay = self._layout(P)
         lay.vals[:] = 0.0
-        self.add_jacobian(x, xdot, a, P)
+        self.add_jacobian(x, xdot, 0.0, P)
+        A = lay.vals.copy()
+        lay.vals[:] = 0.0
+        self.add_jacobian(x, xdot, 1.0, P)
+        return A, lay.vals - A
+
+    @staticmethod
+    def combine(P: PETSc.Mat, A: np.ndarray, B: np.ndarray, a: float, keep: bool) -> None:
+        """Write J = A + a B into ``P``'s CSR values and assemble it (the LU refactors);
+        ``keep``: the parts are kept with the matrix for :meth:`reshift`."""
+        lay = P.getAttr(_ATTR)
+        np.multiply(B, a, out=lay.vals)
+        lay.vals += A
+        lay.parts = (A, B) if keep else None
         P.assemble()  # advances the state: the preconditioner refactors
+
+    @staticmethod
+    def reshift(a: float, P: PETSc.Mat) -> bool:
+        """The last Jacobian written into ``P`` for the shift ``a``, from its kept parts:
+        J = A + a B at the state it was built for (False: no parts kept)."""
+        lay = P.getAttr(_ATTR)
+        if lay is None or lay.parts is None:
+            return False
+        CompiledImplicit.combine(P, *lay.parts, a, keep=True)
+        return True
+
+    @staticmethod
+    def forget(P: PETSc.Mat) -> None:
+        """Drop the parts kept with ``P`` (its values were written otherwise)."""
+        lay = P.getAttr(_ATTR)
+        if lay is not None:
+            lay.parts = None
+
+    @staticmethod
+    def positions(P: PETSc.Mat, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
+        """The CSR index of every entry (rows[i], cols[j]) of ``P`` (stored entries only),
+        (rows, cols)."""
+        lay = P.getAttr(_ATTR)
+        keys = np.asarray(rows, np.int64)[:, None] * lay.size + np.asarray(cols, np.int64)
+        pos = np.searchsorted(lay.keys, keys)
+        if pos.size and (pos.max() >= lay.keys.size or np.any(lay.keys[pos] != keys)):
+            raise RuntimeError("an entry outside the matrix's sparsity")
+        return pos
 
 
 def _entity_rows(part: _FormData, vdm: np.ndarray, bs: int) -> list[np.ndarray]:

@@ -165,6 +165,45 @@ def test_coupled_leg_jacobian_in_both_paths():
     assert np.max(np.abs(Jd - Jc)) <= 1e-10 * np.max(np.abs(Jd))  # body parts: differences
 
 
+@compiled_only
+def test_a_kept_jacobian_recombined_for_another_shift_equals_a_rebuild():
+    """J = A + a B from the parts kept at the last build equals the Jacobian built for
+    the new shift at the same state (the leg, with its body rows and columns, and a
+    viscous cable alone); the DOLFINx path keeps no parts."""
+    from fem_mooring.runner import prepare
+    from fem_mooring.scene import load
+    from tests.unit.test_backend import _leg_state
+
+    sets = ["time.ts_type=bdf", "time.dt=0.02", "lines.line1.elements=3"]
+    prep = prepare(load(CASES / "leg_D0_cyclic.toml", sets))
+    c = prep.dynamic
+    x = _leg_state(prep) + 1e-3 * np.sin(np.arange(c.size))
+    xd = 0.01 * np.cos(np.arange(c.size))
+    cable = CableSystem([_line(ALL, VISCO)], degree=3)
+    xc = _state(cable, seed=7)
+    for system, u, ud in ((c, x, xd), (cable, xc, 0.1 * np.cos(np.arange(cable.size)))):
+        J = system.create_jacobian()
+        system.ijacobian(0.3, u, ud, 10.0, J)
+        assert system.reshift(400.0, J)
+        kept = dense(J)
+        system.ijacobian(0.3, u, ud, 400.0, J)
+        built = dense(J)
+        assert np.max(np.abs(kept - built)) <= 1e-12 * np.max(np.abs(built))
+        assert np.max(np.abs(kept - built)) < 1e-6 * np.max(np.abs(built - dense_at(system, u, ud)))
+    prep_d = prepare(load(CASES / "leg_D0_cyclic.toml", [*sets, 'time.backend="dolfinx"']))
+    d = prep_d.dynamic
+    J = d.create_jacobian()
+    d.ijacobian(0.3, x, xd, 10.0, J)
+    assert not d.reshift(400.0, J)
+
+
+def dense_at(system, u, ud, a=10.0) -> np.ndarray:
+    """The Jacobian for the shift ``a`` at (u, ud), dense."""
+    J = system.create_jacobian()
+    system.ijacobian(0.3, u, ud, a, J)
+    return dense(J)
+
+
 def _bdf_run(backend: str, steps: int = 20) -> tuple[np.ndarray, object]:
     from fem_mooring.timestepping import Integrator
 

@@ -70,8 +70,9 @@ def test_every_jacobian_built_has_a_reason():
     stats = integ.newton_stats()
     reasons = stats["jacobian_reasons"]
     assert sum(reasons.values()) == stats["jacobians"] > 1
-    assert reasons["first"] == 1  # then the BDF start (a shift) and slow Newton iterations
+    assert reasons["first"] == 1  # then slow Newton iterations, the lag
     assert set(reasons) <= {"first", "age", "shift", "newton", "slack"}
+    assert stats["jacobian_reshifts"] >= 1  # the BDF start changes the shift: recombined
     fresh = Integrator(s, ts_type="bdf", dt=0.01, energy_guard=False, resolution_guard=False)
     fresh.run(x0, 0.0, [0.05])
     assert set(fresh.newton_stats()["jacobian_reasons"]) == {"every"}
