@@ -32,3 +32,7 @@ attachment_kinematics = numba.njit(cache=True)(kernels.attachment_kinematics)
 hydro_loads = numba.njit(cache=True)(kernels.hydro_loads)
 #: Inertial terms of a form id (:func:`buoy.kernels.inertia_terms`).
 inertia_terms = numba.njit(cache=True)(kernels.inertia_terms)
+#: dU/dt and its differences in U and the forces (:func:`buoy.kernels.body_rhs_jacobian`).
+body_rhs_jacobian = numba.njit(cache=True)(kernels.body_rhs_jacobian)
+#: Attachment kinematics and its differences in U (:func:`buoy.kernels.attachment_jacobian`).
+attachment_jacobian = numba.njit(cache=True)(kernels.attachment_jacobian)

@@ -407,3 +407,77 @@ def body_rhs(
     out[3], out[4], out[5], out[6] = db[0], db[1], db[2], db[3]
     out[7], out[8], out[9], out[10], out[11], out[12] = acc
     return n2
+
+
+# --- forward-difference derivatives (buoy.linear, for an implicit solver) --------------
+
+
+@kernel
+def body_rhs_jacobian(
+    r0: Array, dU: Array, dT: Array, r: Array, u: Array, forces: Array, flow: Array,
+    model: int, form: int, fluid: int, p: Array, hp: Array, quad: Array, om: Array,
+    minv: Array, minv3: Array, inertia: Array, ma: Array, fi: Array, state_step: float,
+    force_step: float,
+) -> float:  # fmt: skip
+    """dU/dt into ``r0`` (13) and its forward differences in U into ``dU`` (13, 13) and in
+    the attachment forces into ``dT`` (13, n, 3), of :func:`body_rhs` itself
+    (:func:`buoy.linear.rhs_jacobian`: steps ``state_step max(1, |U_j|)`` and
+    ``force_step max(1, |T_ic|)``). ``r``: scratch (13); ``u`` and ``forces`` are changed
+    during the call and restored. Returns |b|^2 of the first evaluation whose quaternion
+    is unusable (nothing further written), else that of U.
+    """
+    n2 = body_rhs(r0, u, forces, flow, model, form, fluid, p, hp, quad, om, minv, minv3,
+                  inertia, ma, fi)  # fmt: skip
+    if not 0.0 < n2 < math.inf:
+        return n2
+    for j in range(13):
+        uj = u[j]
+        u[j] = uj + state_step * max(1.0, abs(uj))
+        h = u[j] - uj
+        m2 = body_rhs(r, u, forces, flow, model, form, fluid, p, hp, quad, om, minv, minv3,
+                      inertia, ma, fi)  # fmt: skip
+        u[j] = uj
+        if not 0.0 < m2 < math.inf:
+            return m2
+        for i in range(13):
+            dU[i, j] = (r[i] - r0[i]) / h
+    for a in range(len(forces)):
+        for c in range(3):
+            fc = forces[a, c]
+            forces[a, c] = fc + force_step * max(1.0, abs(fc))
+            h = forces[a, c] - fc
+            body_rhs(r, u, forces, flow, model, form, fluid, p, hp, quad, om, minv, minv3,
+                     inertia, ma, fi)  # fmt: skip
+            forces[a, c] = fc
+            for i in range(13):
+                dT[i, a, c] = (r[i] - r0[i]) / h
+    return n2
+
+
+@kernel
+def attachment_jacobian(
+    pos0: Array, vel0: Array, D: Array, pos: Array, vel: Array, u: Array, om: Array,
+    translation_only: int, state_step: float,
+) -> float:  # fmt: skip
+    """Attachment positions and velocities into ``pos0``, ``vel0`` (n, 3) and their forward
+    differences in U into ``D`` (n, 6, 13; rows 0-2 the position, 3-5 the velocity) of
+    :func:`attachment_kinematics` itself (:func:`buoy.linear.attachment_jacobian`).
+    ``pos``, ``vel``: scratch (n, 3); ``u`` is changed during the call and restored.
+    Returns |b|^2 of the first evaluation whose quaternion is unusable, else that of U.
+    """
+    n2 = attachment_kinematics(pos0, vel0, u, om, translation_only)
+    if not 0.0 < n2 < math.inf:
+        return n2
+    for j in range(13):
+        uj = u[j]
+        u[j] = uj + state_step * max(1.0, abs(uj))
+        h = u[j] - uj
+        m2 = attachment_kinematics(pos, vel, u, om, translation_only)
+        u[j] = uj
+        if not 0.0 < m2 < math.inf:
+            return m2
+        for i in range(len(om)):
+            for c in range(3):
+                D[i, c, j] = (pos[i, c] - pos0[i, c]) / h
+                D[i, 3 + c, j] = (vel[i, c] - vel0[i, c]) / h
+    return n2

@@ -2,9 +2,11 @@
 
 Forward differences of the very functions :class:`buoy.body.RigidBody` evaluates
 (:func:`buoy.kernels.body_rhs`, :func:`buoy.kernels.attachment_kinematics`), nothing
-restated: on a compiled body the compiled kernels are called directly on preallocated
-arrays (a few microseconds per evaluation), on a plain body :meth:`RigidBody.rhs` and
-:meth:`RigidBody.attachment_state` themselves (which also evaluate a non-uniform fluid).
+restated: on a compiled body all differences in one compiled call of
+:func:`buoy.kernels.body_rhs_jacobian` / :func:`buoy.kernels.attachment_jacobian` (the
+same steps and the same arithmetic as the loops here), on a plain body these loops over
+:meth:`RigidBody.rhs` and :meth:`RigidBody.attachment_state` themselves (which also
+evaluate a non-uniform fluid).
 
 The right-hand side is linear in the attachment forces (Eq. 9 and the mass inverse), so
 its force columns are exact up to round-off; the state columns carry the truncation error
@@ -44,44 +46,24 @@ def rhs_jacobian(
     n = f.shape[0]
     dU, dT = np.empty((13, 13)), np.empty((13, n, 3))
     if body.compiled:
-        rhs = _compiled_rhs(body)
         r0 = np.empty(13)
-        rhs(r0, u, f)
-        r = np.empty(13)
-    else:
-        r0 = body.rhs(t, u, f)
-
-    def state_rhs(v: np.ndarray) -> np.ndarray:
-        if body.compiled:
-            rhs(r, v, f)
-            return r
-        return body.rhs(t, v, f)
-
-    _state_columns(u, state_rhs, r0, dU)
+        n2 = body._kernels.body_rhs_jacobian(
+            r0, dU, dT, np.empty(13), u, f, body._flow, *body._ids, *body._constants,
+            STATE_STEP, FORCE_STEP,
+        )  # fmt: skip
+        if not 0.0 < n2 < np.inf:
+            body._check_quaternion((), n2)  # raises, naming the quaternion
+        return r0, dU, dT
+    r0 = body.rhs(t, u, f)
+    _state_columns(u, lambda v: body.rhs(t, v, f), r0, dU)
     for i in range(n):
         for c in range(3):
             fc = f[i, c]
             f[i, c] = fc + FORCE_STEP * max(1.0, abs(fc))
             h = f[i, c] - fc
-            if body.compiled:
-                rhs(r, u, f)
-            else:
-                r = body.rhs(t, u, f)
-            dT[:, i, c] = (r - r0) / h
+            dT[:, i, c] = (body.rhs(t, u, f) - r0) / h
             f[i, c] = fc
     return r0, dU, dT
-
-
-def _compiled_rhs(body):
-    """``rhs(out, u, forces)`` through the compiled kernel with the body's constants."""
-    kern, ids, consts, flow = body._kernels.body_rhs, body._ids, body._constants, body._flow
-
-    def rhs(out: np.ndarray, u: np.ndarray, f: np.ndarray) -> None:
-        n2 = kern(out, u, f, flow, *ids, *consts)
-        if not 0.0 < n2 < np.inf:
-            body._check_quaternion((), n2)  # raises, naming the quaternion
-
-    return rhs
 
 
 def attachment_jacobian(body, state: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -96,27 +78,26 @@ def attachment_jacobian(body, state: np.ndarray) -> tuple[np.ndarray, np.ndarray
         with ``D[i, :3]`` = d position_i / dU and ``D[i, 3:]`` = d velocity_i / dU.
     """
     u = np.array(state, dtype=float)
+    if body.compiled:
+        n = body._constants[3].shape[0]
+        pos0, vel0, D = np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 6, 13))
+        n2 = body._kernels.attachment_jacobian(
+            pos0, vel0, D, np.empty((n, 3)), np.empty((n, 3)), u, body._constants[3],
+            body.translation_only, STATE_STEP,
+        )  # fmt: skip
+        if not 0.0 < n2 < np.inf:
+            body._check_quaternion((), n2)
+        return pos0, vel0, D
     pos0, vel0 = body.attachment_state(u)
     n = pos0.shape[0]
-    D = np.empty((n, 6, 13))
-    if body.compiled:
-        kern, om, tr = (
-            body._kernels.attachment_kinematics,
-            body._constants[3],
-            body.translation_only,
-        )
-        pos, vel = np.empty_like(pos0), np.empty_like(vel0)
-
-    def kinematics(v: np.ndarray) -> np.ndarray:
-        if body.compiled:
-            kern(pos, vel, v, om, tr)
-            return np.concatenate([pos, vel], axis=1)
-        return np.concatenate(body.attachment_state(v), axis=1)
-
     cols = np.empty((n * 6, 13))
-    _state_columns(u, kinematics, np.concatenate([pos0, vel0], axis=1), cols)
-    D[:] = cols.reshape(n, 6, 13)
-    return pos0, vel0, D
+    _state_columns(
+        u,
+        lambda v: np.concatenate(body.attachment_state(v), axis=1),
+        np.concatenate([pos0, vel0], axis=1),
+        cols,
+    )
+    return pos0, vel0, cols.reshape(n, 6, 13)
 
 
 def _state_columns(u: np.ndarray, evaluate, base: np.ndarray, out: np.ndarray) -> None:

@@ -55,13 +55,16 @@ class CoupledJacobian:
             plans = self._body_plans = [_BodyPlan(self, i) for i in range(len(self.bodies))]
         return plans
 
-    def _force_sensitivity(self, i: int, x, xdot):
+    def _force_sensitivity(self, i: int, x, xdot, plain: bool = False):
         """The end force of attachment ``i`` [N] and its derivatives (chain-rule factors).
 
         The force is a function of the end trace (r, v, q), of the trace of q_t (when the
         law damps) and of the end velocity v_b (:meth:`CableSystem.trace_force`); its
         derivatives by differences of that function (central in q; forward in v, q_t and
-        v_b, which enter linearly).
+        v_b, which enter linearly): in one compiled call for the polynomial law
+        (:meth:`LineDiagnostics.force_sensitivity
+        <fem_mooring.diagnostics.LineDiagnostics.force_sensitivity>`, the same
+        differences), here in Python for another law or with ``plain``.
 
         Returns:
             ``(F (3,), dF/d trace (3, 9), dF/dq_t (3, 3) (zeros without damping),
@@ -69,12 +72,17 @@ class CoupledJacobian:
         """
         at, cable = self.attachments[i], self.cable
         k, which = at.line, at.which
+        vb = cable.lines[k].ends[which].velocity.value
+        if not plain:
+            fast = cable.diagnostics.force_sensitivity(k, which, x[: self.nc], xdot[: self.nc], vb)
+            if fast is not None:
+                return fast
         nodes = cable.line_nodes[k][0 if which == 0 else -1]
         w = cable.lines[k].end_weights[which]
         val = w @ cable.nodal(x[: self.nc])[nodes]
         xi = cable.end_damping(k, which)
         qd = w @ xdot[: self.nc].reshape(-1, 9)[nodes, 6:9] if xi else None
-        vb = np.array(cable.lines[k].ends[which].velocity.value, dtype=float)
+        vb = np.array(vb, dtype=float)
         f0 = cable.trace_force(k, which, val, qd, xi, vb)
         dtr, dqt, dvb = np.zeros((3, 9)), np.zeros((3, 3)), np.empty((3, 3))
         for c in range(3, 9):  # r does not enter the force

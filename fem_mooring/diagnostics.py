@@ -38,6 +38,7 @@ _CALLED = (
     "post_step",
     "end_tensions",
     "end_forces",
+    "end_force_sensitivity",
 )
 
 
@@ -334,6 +335,28 @@ class LineDiagnostics:
                 if self.kind[2 * k + w] == K.MOTION:
                     F[2 * k + w] = s.end_force(k, w, x)
         return F
+
+    def force_sensitivity(self, k: int, which: int, x: np.ndarray, xdot: np.ndarray, vb):
+        """The force of end ``which`` of line k on its holder and its derivatives in the
+        end trace, the trace of q_t and the end velocity ``vb`` [m/s], in one compiled
+        call (:func:`fem_mooring.line_kernels.end_force_sensitivity`); None for a line
+        whose law the loops do not evaluate.
+
+        Returns:
+            ``(F (3,), dF/d trace (3, 9), dF/dq_t (3, 3), dF/dv_b (3, 3))``.
+        """
+        if self.ncoef[k] == 0:
+            return None
+        s, e = self.system, 2 * k + which
+        xi = s.end_damping(k, which) if s.shock is not None else self.xi[e]
+        f0, dtr, dqt, dvb = np.empty(3), np.empty((3, 9)), np.empty((3, 3)), np.empty((3, 3))
+        self.k.end_force_sensitivity(
+            s.nodal(x), np.asarray(xdot).reshape(-1, 9), self.cells, self.weights, e,
+            self.normal[e], float(xi), self.coef[k, : self.ncoef[k]], self.kref[k],
+            self.gamma0[k], float(s.slack_ramp), np.array(vb, dtype=float), np.zeros((6, 9)),
+            f0, dtr, dqt, dvb,
+        )  # fmt: skip
+        return f0, dtr, dqt, dvb
 
     def all_finite(self, x: np.ndarray) -> bool:
         """Whether every entry of the flat array ``x`` is finite, in one compiled loop."""

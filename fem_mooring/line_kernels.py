@@ -214,6 +214,78 @@ def end_forces(
 
 
 @kernel
+def ramped_trace_force(
+    val, qd, xi: float, ramp: float, n: float, c, kref: float, gamma0: float, vb, out
+) -> None:
+    """:func:`trace_force` with the damping ``xi`` times the slack ramp min(ε/δ, 1) of
+    width ``ramp`` = δ (when δ > 0 and ε > 0; :meth:`CableQueries.trace_force
+    <fem_mooring.system_queries.CableQueries.trace_force>`)."""
+    damp = xi
+    if damp != 0.0 and ramp > 0.0:
+        eps = math.sqrt(val[6] * val[6] + val[7] * val[7] + val[8] * val[8]) - 1.0
+        if eps > 0.0:
+            damp = damp * min(eps / ramp, 1.0)
+    trace_force(val, qd, damp, n, c, kref, gamma0, vb, out)
+
+
+@kernel
+def end_force_sensitivity(
+    X, Xd, cells, weights, e: int, n: float, xi: float, c, kref: float, gamma0: float,
+    ramp: float, vb, work, f0, dtr, dqt, dvb,
+) -> None:  # fmt: skip
+    """The force of end e on its holder into ``f0`` (3) [N] and its differences in the
+    end trace (r, v, q) into ``dtr`` (3, 9; central in q, forward in v, zero in r), in the
+    trace of q_t into ``dqt`` (3, 3; zeros when ``xi`` = 0) and in the end velocity into
+    ``dvb`` (3, 3) (:meth:`CoupledJacobian._force_sensitivity
+    <fem_mooring.coupling_jacobian.CoupledJacobian._force_sensitivity>`, the same steps:
+    1e-6 max(1, |·|) in the trace, 1e-7 max(1, |·|) in q_t and v_b). ``work``: scratch
+    (6, 9); ``vb`` is changed during the call and restored."""
+    val, qd, vp, qp, out = work[0], work[1], work[2], work[3], work[4]
+    rate = xi != 0.0
+    end_trace(X, Xd, cells, weights, e, rate, val, qd)
+    ramped_trace_force(val, qd, xi, ramp, n, c, kref, gamma0, vb, f0)
+    fm = work[5]
+    for a in range(9):
+        for b in range(3):
+            dtr[b, a] = 0.0
+    for a in range(3, 9):
+        for i in range(9):
+            vp[i] = val[i]
+        top = val[a] + 1e-6 * max(1.0, abs(val[a]))
+        vp[a] = top
+        h = top - val[a]
+        ramped_trace_force(vp, qd, xi, ramp, n, c, kref, gamma0, vb, out)
+        if a < 6:
+            for b in range(3):
+                fm[b] = f0[b]
+            den = h
+        else:  # central in q: the tension is stiff in |q|, quadratic in q across the line
+            vm = val[a] - h
+            vp[a] = vm
+            ramped_trace_force(vp, qd, xi, ramp, n, c, kref, gamma0, vb, fm)
+            den = top - vm
+        for b in range(3):
+            dtr[b, a] = (out[b] - fm[b]) / den
+    for a in range(3):
+        for b in range(3):
+            dqt[b, a] = 0.0
+        if rate:
+            for i in range(3):
+                qp[i] = qd[i]
+            qp[a] = qd[a] + 1e-7 * max(1.0, abs(qd[a]))
+            ramped_trace_force(val, qp, xi, ramp, n, c, kref, gamma0, vb, out)
+            for b in range(3):
+                dqt[b, a] = (out[b] - f0[b]) / (qp[a] - qd[a])
+        va = vb[a]
+        vb[a] = va + 1e-7 * max(1.0, abs(va))
+        ramped_trace_force(val, qd, xi, ramp, n, c, kref, gamma0, vb, out)
+        h = vb[a] - va
+        vb[a] = va
+        for b in range(3):
+            dvb[b, a] = (out[b] - f0[b]) / h
+
+
+@kernel
 def line_maxima(X, nodes, start, coef, ncoef, depth: float, out) -> None:
     """Per line k into ``out[k]``: the largest tangent stiffness dT/dε at max(ε, 0) over
     its nodes (0 when none) [N], the largest speed |v| [m/s] and the largest seabed

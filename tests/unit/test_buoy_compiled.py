@@ -192,3 +192,43 @@ def test_plain_path_does_not_import_numba():
         "assert 'numba' not in sys.modules, 'numba imported'\n"
     )
     subprocess.run([sys.executable, "-c", code], check=True)
+
+
+@pytest.mark.parametrize("form", ("kirchhoff", "paper"))
+@pytest.mark.parametrize("model", MODELS)
+def test_compiled_derivatives_equal_the_plain_differences(model, form):
+    """buoy.linear's derivatives in one compiled call equal the plain forward differences
+    over RigidBody.rhs and attachment_state (the same steps; the compiled and plain
+    right-hand sides differ at round-off, which a difference step of 1e-7 turns into
+    1e-9 of the derivative's scale), and the differences are derivatives: they match a
+    central difference of the plain right-hand side."""
+    from buoy import linear
+
+    plain, fast = body(model, form, "current", False), body(model, form, "current", True)
+    for t, u, f in random_states(4, seed=zlib.crc32(f"d {model} {form}".encode())):
+        r0, dU, dT = linear.rhs_jacobian(fast, t, u, f)
+        p0, pU, pT = linear.rhs_jacobian(plain, t, u, f)
+        assert_close(r0, p0)
+        assert_close(dU, pU, rtol=1e-7)
+        assert_close(dT, pT, rtol=1e-7)
+        for a, b in zip(linear.attachment_jacobian(fast, u), linear.attachment_jacobian(plain, u)):
+            assert_close(a, b, rtol=1e-7)
+        h = 1e-5 * np.maximum(1.0, np.abs(u))
+        central = np.stack(
+            [(plain.rhs(t, u + h[j] * e, f) - plain.rhs(t, u - h[j] * e, f)) / (2 * h[j])
+             for j, e in enumerate(np.eye(13))], axis=1,
+        )  # fmt: skip
+        assert_close(dU, central, rtol=1e-4)
+    assert fast._kernels.body_rhs_jacobian.signatures
+    assert fast._kernels.attachment_jacobian.signatures
+
+
+def test_compiled_derivatives_refuse_a_zero_quaternion_naming_it():
+    from buoy import linear
+
+    fast = body("quad", "kirchhoff", "still", True)
+    u = np.zeros(13)
+    for call in (lambda: linear.rhs_jacobian(fast, 0.0, u, np.zeros((2, 3))),
+                 lambda: linear.attachment_jacobian(fast, u)):  # fmt: skip
+        with pytest.raises(Exception, match="quaternion"):
+            call()
