@@ -120,8 +120,23 @@ class Recorder:
             nan = np.full((n, self.dynamic.bodies[i].n_attachments, 3), np.nan)
             self.body_forces[i] = list(arrays.get(f"body_force/{i}", nan))  # older checkpoints
 
+    def _layout(self) -> tuple:
+        """All lines' nodes in one index array, each line's slice of it and the NaN
+        attachment forces of every body (built once)."""
+        lay = self.__dict__.get("_lay")
+        if lay is None:
+            s = self.system
+            flat = [s.line_nodes[k].ravel() for k in range(len(s.lines))]
+            cuts = np.cumsum([0] + [f.size for f in flat])
+            nans = [np.full((b.n_attachments, 3), np.nan) for b in self.dynamic.bodies] if (
+                self.n_bodies
+            ) else []  # fmt: skip
+            lay = self._lay = (np.concatenate(flat), list(zip(cuts[:-1], cuts[1:])), nans)
+        return lay
+
     def __call__(self, t: float, x: np.ndarray) -> None:
         s = self.system
+        nodes, cuts, nans = self._layout()
         bodies = [
             np.array(x[self.nc + 13 * i : self.nc + 13 * (i + 1)]) for i in range(self.n_bodies)
         ]
@@ -131,30 +146,22 @@ class Recorder:
             table = _EndForces(s.diagnostics.end_forces(x[: self.nc]))  # one compiled call
             forces = self.dynamic.end_forces(x[: self.nc], source=table)
         x = x[: self.nc]
-        rows = []
         tension, vectors = s.diagnostics.end_tensions(x)  # every end in one call
-        for k in range(len(s.lines)):
-            vals = s.line_values(k, x)
-            rows.append(
-                (
-                    tension[2 * k : 2 * k + 2].tolist(),
-                    vectors[2 * k : 2 * k + 2].copy(),
-                    vals[..., 0:3].reshape(-1, 3).copy(),
-                    vals[..., 3:6].reshape(-1, 3).copy(),
-                    s.strain(k, x).ravel().copy(),
-                )
-            )
+        X = s.nodal(x)[nodes]  # every line's nodes ordered by s, one gather
+        r, v = X[:, 0:3].copy(), X[:, 3:6].copy()
+        q = X[:, 6:9]
+        e = np.sqrt(np.add.reduce(q * q, axis=-1)) - 1.0  # :meth:`CableSystem.strain`
+        T = tension.tolist()
         # append only once everything is computed: an interrupt leaves at most a ragged end
         for i, b in enumerate(bodies):
             self.body_states[i].append(b)
-            nan = np.full((self.dynamic.bodies[i].n_attachments, 3), np.nan)
-            self.body_forces[i].append(np.array(forces[i]) if forces else nan)
-        for k, (T, tv, r, v, e) in enumerate(rows):
-            self.tension[k].append(T)
-            self.tension_vector[k].append(tv)
-            self.positions[k].append(r)
-            self.velocities[k].append(v)
-            self.strain[k].append(e)
+            self.body_forces[i].append(np.array(forces[i]) if forces else nans[i])
+        for k, (a, z) in enumerate(cuts):
+            self.tension[k].append(T[2 * k : 2 * k + 2])
+            self.tension_vector[k].append(vectors[2 * k : 2 * k + 2])
+            self.positions[k].append(r[a:z])
+            self.velocities[k].append(v[a:z])
+            self.strain[k].append(e[a:z])
         self.times.append(float(t))
 
     def _series(self) -> list[list]:

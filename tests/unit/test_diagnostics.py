@@ -339,3 +339,39 @@ def test_end_forces_compiled_plain_and_queries_agree(seed, laws, ramp):
                 continue
             ref = s.end_force(k, which, x)  # to round-off (see the test above)
             np.testing.assert_allclose(F[2 * k + which], ref, rtol=TOL, atol=1e-9)
+
+
+def test_the_recorders_records_equal_the_queries_to_the_bit():
+    """One output of the seed leg: every line's positions, velocities and strain (one
+    gather of all lines' nodes) equal ``line_values`` and ``strain`` line by line, the end
+    tensions ``end_tensions``, the attachment forces ``end_forces``; a later output leaves
+    the earlier records unchanged."""
+    from fem_mooring.output import Recorder
+    from fem_mooring.runner import prepare
+    from fem_mooring.scene import load
+    from tests.helpers import CASES
+    from tests.unit.test_backend import _leg_state
+
+    prep = prepare(load(CASES / "leg_D0_cyclic.toml", ["lines.line1.elements=3"]))
+    dyn = prep.dynamic
+    s, nc = dyn.cable, dyn.cable.size
+    rng = np.random.default_rng(5)
+    x = _leg_state(prep) + 1e-3 * rng.normal(size=dyn.size)
+    rec = Recorder(dyn)
+    rec(0.5, x)
+    T, tv = s.diagnostics.end_tensions(x[:nc])
+    for k in range(len(s.lines)):
+        vals = s.line_values(k, x[:nc])
+        assert np.array_equal(rec.positions[k][0], vals[..., 0:3].reshape(-1, 3))
+        assert np.array_equal(rec.velocities[k][0], vals[..., 3:6].reshape(-1, 3))
+        assert np.array_equal(rec.strain[k][0], s.strain(k, x[:nc]).ravel())
+        assert rec.tension[k][0] == T[2 * k : 2 * k + 2].tolist()
+        assert np.array_equal(rec.tension_vector[k][0], tv[2 * k : 2 * k + 2])
+    dyn.set_end_data(x)
+    F = dyn.end_forces(x[:nc])
+    assert np.allclose(rec.body_forces[0][0], F[0], rtol=1e-13, atol=0.0)
+    first = [a.copy() for a in (rec.positions[0][0], rec.strain[1][0])]
+    rec(0.52, 1.01 * x)
+    assert np.array_equal(rec.positions[0][0], first[0])
+    assert np.array_equal(rec.strain[1][0], first[1])
+    assert not np.array_equal(rec.positions[0][1], first[0])
