@@ -3,8 +3,8 @@
 :class:`KeptJacobian` is a base of :class:`fem_mooring.timestepping.Integrator`: the TS's
 IJacobian callback, which builds the coupled Jacobian or keeps the last one, and the
 reasons it builds one (docs/performance.md, "Rosenbrock-W with a kept Jacobian").
-It uses the integrator's ``system``, ``jacobian_lag``, ``step_count``, ``slack_refresh``
-and its counters.
+It uses the integrator's ``system``, ``jacobian_lag``, ``recombine``, ``step_count``,
+``slack_refresh`` and its counters.
 """
 
 from __future__ import annotations
@@ -40,7 +40,7 @@ class KeptJacobian:
         if reason is None:
             self.jacobian_reuses += 1
             return
-        if reason == "shift" and self.system.reshift(a, P):
+        if reason == "shift" and self.recombine and self.system.reshift(a, P):
             if J != P:
                 J.assemble()
             self._jac_shift = a

@@ -197,6 +197,7 @@ def prepare(scene: Scene) -> Prepared:
         jacobian_lag=ts.jacobian_lag,
         outputs=ts.outputs,
         step_ratio=ts.step_ratio,
+        recombine=ts.recombine,
     )
     if ts.slack_ramp and integ.explicit:
         raise SceneError(

@@ -104,6 +104,9 @@ class TimeSpec:
         step_ratio: adaptive steps are rounded down to ``dt`` × ratio^k (k an integer) so
             that a kept Jacobian (``jacobian_lag``), built for one step size, lasts while
             the adaptor's proposal stays in one band [-]; 0 (default): the proposal as is.
+        recombine: a kept Jacobian asked for another step (shift a) is recombined,
+            ∂F/∂u + a ∂F/∂u_t from its two parts at the state it was built for (True,
+            default, on the compiled backend), or rebuilt at the new state (False).
     """
 
     t_end: float
@@ -118,6 +121,7 @@ class TimeSpec:
     slack_ramp: float = 0.0
     outputs: str = "steps"
     step_ratio: float = 0.0
+    recombine: bool = True
 
 
 @dataclass(frozen=True)
@@ -489,6 +493,7 @@ def _time(d: Any, period: float | None = None) -> TimeSpec:
             "slack_ramp",
             "outputs",
             "step_ratio",
+            "recombine",
         },
     )
     if "periods" in d:
@@ -507,6 +512,9 @@ def _time(d: Any, period: float | None = None) -> TimeSpec:
     force = d.get("force_cfl", False)
     if not isinstance(force, bool):
         raise SceneError("time.force_cfl", f"expected true or false, got {force!r}")
+    recombine = d.get("recombine", True)
+    if not isinstance(recombine, bool):
+        raise SceneError("time.recombine", f"expected true or false, got {recombine!r}")
     return TimeSpec(
         t_end=t_end,
         output_dt=_num(d, "output_dt", "time", 0.0, t_end, min(0.05, t_end), lo_open=True),
@@ -520,6 +528,7 @@ def _time(d: Any, period: float | None = None) -> TimeSpec:
         slack_ramp=_num(d, "slack_ramp", "time", 0.0, SLACK_RAMP_MAX, 0.0),
         outputs=_str(d, "outputs", "time", OUTPUT_MODES, default="steps"),
         step_ratio=_step_ratio(d),
+        recombine=recombine,
     )
 
 

@@ -99,6 +99,8 @@ class Integrator(KeptJacobian, DenseOutput):
             initial step, k an integer) so that a kept Jacobian survives the adaptor's
             small changes of the step (its shift ``a`` changes with the step); 0: off.
             Needs an adaptive step (``-ts_adapt_type``).
+        recombine: a kept Jacobian asked for another shift is recombined from its two
+            parts where the system keeps them (``system.reshift``), else rebuilt.
     """
 
     def __init__(
@@ -117,6 +119,7 @@ class Integrator(KeptJacobian, DenseOutput):
         check_dt: bool = True,
         outputs: str = "steps",
         step_ratio: float = 0.0,
+        recombine: bool = True,
     ):
         self.system = system
         self.cfl = float(cfl)
@@ -198,6 +201,7 @@ class Integrator(KeptJacobian, DenseOutput):
         self.jacobian_reuses = 0
         #: kept Jacobians recombined for a new shift (:meth:`_ijacobian`)
         self.jacobian_reshifts = 0
+        self.recombine = bool(recombine)
         #: Jacobians built, by the reason of :meth:`_rebuild_reason`
         self.jacobian_reasons: dict[str, int] = {}
         self._jac_step: int | None = None

@@ -12,8 +12,13 @@ is the stepping time minus these: the LU factorisations and solves, PETSc's TS a
 adaptor, the step callbacks. Medians over ``--rounds`` runs, after one untimed run that
 fills the caches.
 
+``--set KEY=VALUE`` adds scene overrides (e.g. ``time.recombine=false``); ``--compare
+KEY=VALUE`` runs the configuration with and without that override in alternating rounds
+in the same process and prints both (an A/B of one option).
+
 Usage: ``python -m verification.profile_run [--period 4] [--degree 4 --n1 2 --n2 4]
-[--ts rosw] [--dt 0.01] [--lag 20] [--adapt 0.01] [--rounds 3] [--json PATH]``.
+[--ts rosw] [--dt 0.01] [--lag 20] [--adapt 0.01] [--rounds 3] [--set KEY=VALUE ...]
+[--compare KEY=VALUE] [--json PATH]``.
 """
 
 from __future__ import annotations
@@ -72,7 +77,7 @@ def _restore(saved: list) -> None:
         setattr(owner, name, func)
 
 
-def run_once(cfg: dict, period: float) -> dict:
+def run_once(cfg: dict, period: float, extra: list[str] = ()) -> dict:
     """One run: its stepping CPU time, steps, Jacobians and the CPU time of every part."""
     import logging
 
@@ -83,7 +88,7 @@ def run_once(cfg: dict, period: float) -> dict:
     totals, calls = Counter(), Counter()
     saved = _instrument(totals, calls)
     try:
-        sc = scene_mod.load(bt.SCENE, bt.overrides(cfg, period))
+        sc = scene_mod.load(bt.SCENE, bt.overrides(cfg, period, extra))
         with tempfile.TemporaryDirectory(prefix="fem_mooring_profile_") as tmp:
             s = run_scene(sc, Path(tmp), log=lambda *a: None)
     finally:
@@ -98,18 +103,31 @@ def run_once(cfg: dict, period: float) -> dict:
         "jacobian_reasons": (s.get("newton") or {}).get("jacobian_reasons"),
         "jacobian_reshifts": (s.get("newton") or {}).get("jacobian_reshifts"),
         "outputs": calls["recorder at the outputs"],
+        "summary": {q: float(s[q]) for q in bt.QUANTITIES},
         "parts_s": parts,
     }
 
 
-def profile(cfg: dict, period: float, rounds: int) -> dict:
-    """Medians over ``rounds`` runs after an untimed one."""
-    run_once(cfg, period)
-    runs = [run_once(cfg, period) for _ in range(rounds)]
+def profile(
+    cfg: dict, period: float, rounds: int, extra: list[str] = (), compare: str | None = None
+) -> list[dict]:
+    """Medians over ``rounds`` runs after an untimed one; with ``compare``, the same for the
+    configuration with that override too, the two in alternating rounds."""
+    variants = [list(extra)] + ([[*extra, compare]] if compare else [])
+    for v in variants:
+        run_once(cfg, period, v)
+    runs = [[] for _ in variants]
+    for _ in range(rounds):
+        for i, v in enumerate(variants):
+            runs[i].append(run_once(cfg, period, v))
+    return [_medians(cfg, period, r, v) for r, v in zip(runs, variants, strict=True)]
+
+
+def _medians(cfg: dict, period: float, runs: list[dict], extra: list[str]) -> dict:
     med = {p: statistics.median(r["parts_s"][p] for r in runs) for p in runs[0]["parts_s"]}
     return {
         "config": cfg,
-        "label": bt.label(cfg),
+        "label": bt.label(cfg) + "".join(f" --set {e}" for e in extra),
         "period": period,
         "stepping_cpu_s": statistics.median(r["stepping_cpu_s"] for r in runs),
         "steps": runs[0]["steps"],
@@ -117,6 +135,7 @@ def profile(cfg: dict, period: float, rounds: int) -> dict:
         "jacobian_reasons": runs[0]["jacobian_reasons"],
         "jacobian_reshifts": runs[0]["jacobian_reshifts"],
         "outputs": runs[0]["outputs"],
+        "summary": runs[0]["summary"],
         "parts_s": med,
         "runs": runs,
     }
@@ -128,6 +147,8 @@ def markdown(res: dict) -> str:
         f"{res['label']}, T_p = {res['period']} s: stepping {cpu:.3f} s CPU, {res['steps']} "
         f"steps, {res['jacobians']} Jacobians built ({res.get('jacobian_reasons')}), "
         f"{res.get('jacobian_reshifts')} recombined for a new shift, {n} outputs",
+        "",
+        "summary: " + ", ".join(f"{bt.LABELS[q]} {v:.6g}" for q, v in res["summary"].items()),
         "",
         "| part | CPU [s] | share | per call |",
         "|---|---|---|---|",
@@ -151,16 +172,18 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--lag", type=int, default=20)
     ap.add_argument("--adapt", type=float, default=0.01, help="0: a fixed step")
     ap.add_argument("--rounds", type=int, default=3)
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    ap.add_argument("--compare", metavar="KEY=VALUE", help="an override to A/B against")
     ap.add_argument("--json", type=Path)
     a = ap.parse_args(argv)
     cfg = {"degree": a.degree, "n1": a.n1, "n2": a.n2, "ts": a.ts, "dt": a.dt, "lag": a.lag}
     if a.adapt:
         cfg["adapt"] = a.adapt
-    res = profile(cfg, a.period, a.rounds)
-    print(markdown(res))
+    res = profile(cfg, a.period, a.rounds, a.set, a.compare)
+    print("\n\n".join(markdown(r) for r in res))
     if a.json:
         a.json.parent.mkdir(parents=True, exist_ok=True)
-        a.json.write_text(json.dumps(res, indent=1) + "\n")
+        a.json.write_text(json.dumps(res if a.compare else res[0], indent=1) + "\n")
     return 0
 
 

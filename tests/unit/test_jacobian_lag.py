@@ -76,3 +76,22 @@ def test_every_jacobian_built_has_a_reason():
     fresh = Integrator(s, ts_type="bdf", dt=0.01, energy_guard=False, resolution_guard=False)
     fresh.run(x0, 0.0, [0.05])
     assert set(fresh.newton_stats()["jacobian_reasons"]) == {"every"}
+
+
+def test_recombine_off_rebuilds_for_a_new_shift_and_the_scene_field_is_checked():
+    import pytest
+
+    from fem_mooring.errors import SceneError
+    from fem_mooring.scene import load
+    from tests.helpers import CASES
+
+    s, x0 = line2()
+    kw = {"ts_type": "bdf", "dt": 0.01, "jacobian_lag": 5, "energy_guard": False}
+    off = Integrator(s, resolution_guard=False, recombine=False, **kw)
+    off.run(x0, 0.0, [0.1, 0.2])
+    stats = off.newton_stats()
+    assert stats["jacobian_reshifts"] == 0 and stats["jacobian_reasons"].get("shift", 0) >= 1
+    assert load(CASES / "line2_cyclic.toml", ["time.recombine=false"]).time.recombine is False
+    assert load(CASES / "line2_cyclic.toml").time.recombine is True
+    with pytest.raises(SceneError, match="time.recombine"):
+        load(CASES / "line2_cyclic.toml", ["time.recombine=2"])
