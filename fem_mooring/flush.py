@@ -32,6 +32,9 @@ class PeriodicWriter:
         write_checkpoint: ``write_checkpoint(t, x)`` writes a checkpoint (None: never).
         flush_every: simulated time between partial writes [s] (0: never).
         flush_wall: wall-clock time after which the next output also writes [s] (0: never).
+        flush_gap: least wall-clock time between the last write and one that
+            ``flush_every`` makes due [s]: a due write waits for the first output after
+            the gap (0: none). Bounds the cost of the partial writes of a fast run.
         checkpoint_every: simulated time between checkpoints [s] (0: never).
         t0: the start time [s]; cadences count in multiples of the interval from t = 0.
         write_at_start: also write (and checkpoint, when enabled) at the first call.
@@ -47,6 +50,7 @@ class PeriodicWriter:
         *,
         flush_every: float = 10.0,
         flush_wall: float = 60.0,
+        flush_gap: float = 0.0,
         checkpoint_every: float = 0.0,
         t0: float = 0.0,
         write_at_start: bool = True,
@@ -58,6 +62,7 @@ class PeriodicWriter:
         self.write_checkpoint = write_checkpoint if checkpoint_every > 0 else None
         self.flush_every = flush_every
         self.flush_wall = flush_wall
+        self.flush_gap = flush_gap
         self.checkpoint_every = checkpoint_every
         self.clock = clock
         self.warn = warn or (lambda msg: print(f"fem-mooring: warning: {msg}", file=sys.stderr))
@@ -76,8 +81,10 @@ class PeriodicWriter:
         ckpt = self.write_checkpoint is not None and (
             self.first or self._due(t, self.next_checkpoint)
         )
-        wall = self.flush_wall > 0 and self.clock() - self.last_wall >= self.flush_wall
-        if ckpt or wall or self.first or self._due(t, self.next_flush):
+        since = self.clock() - self.last_wall
+        wall = self.flush_wall > 0 and since >= self.flush_wall
+        cadence = self._due(t, self.next_flush) and since >= self.flush_gap
+        if ckpt or wall or self.first or cadence:
             self._safely(self.write_partial, t)
             self.flushes += 1
             self.last_wall = self.clock()

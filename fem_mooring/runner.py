@@ -402,6 +402,7 @@ def run_scene(
         write_checkpoint,
         flush_every=o.flush_every,
         flush_wall=o.flush_wall,
+        flush_gap=o.flush_gap,
         checkpoint_every=o.checkpoint_every,
         t0=t0,
         write_at_start=ck is None,

@@ -133,12 +133,16 @@ class OutputSpec:
             (0: only the final write).
         flush_wall: wall-clock time after which the next output time also flushes [s]
             (0: no wall-clock cadence).
+        flush_gap: least wall-clock time between the last partial write and one that
+            ``flush_every`` makes due [s]; that write waits for the first output time
+            after the gap (0: none).
         checkpoint_every: simulated time between checkpoints ``checkpoint.h5`` [s]
             (0: no checkpoints).
     """
 
     flush_every: float = 10.0
     flush_wall: float = 60.0
+    flush_gap: float = 1.0
     checkpoint_every: float = 0.0
 
 
@@ -659,10 +663,11 @@ def _viscosity(disc: dict) -> ViscositySpec | None:
 
 def _output(d: Any) -> OutputSpec:
     d = _table(d, "output")
-    _keys(d, "output", {"flush_every", "flush_wall", "checkpoint_every"})
+    _keys(d, "output", {"flush_every", "flush_wall", "flush_gap", "checkpoint_every"})
     return OutputSpec(
         flush_every=_num(d, "flush_every", "output", 0.0, 1e7, 10.0),
         flush_wall=_num(d, "flush_wall", "output", 0.0, 1e7, 60.0),
+        flush_gap=_num(d, "flush_gap", "output", 0.0, 1e7, 1.0),
         checkpoint_every=_num(d, "checkpoint_every", "output", 0.0, 1e7, 0.0),
     )
 

@@ -26,6 +26,8 @@ def _spawn(out: Path, *extra: str) -> subprocess.Popen:
         "time.t_end=60",
         "--set",
         f"output.flush_every={FLUSH}",
+        "--set",
+        "output.flush_gap=0",  # every write the simulated cadence makes due
         *extra,
         "--out",
         str(out),

@@ -62,6 +62,21 @@ def test_wall_clock_cadence():
     assert log["flush"] == [0.0, 0.3, 0.5]
 
 
+def test_a_due_write_waits_for_the_gap_since_the_last():
+    """flush_every = 1 s simulated with a 1 s gap of wall time: the writes due at t = 1, 2
+    come at the first outputs after the gap; a checkpoint does not wait."""
+    clock = Clock()
+    w, log = _writer(clock, flush_every=1.0, flush_wall=0.0, flush_gap=1.0)
+    for t, wall in ((0.0, 0.0), (1.0, 0.4), (1.5, 0.9), (1.75, 1.2), (2.0, 1.5), (2.5, 2.3)):
+        clock.now = wall
+        w(t, None)
+    assert log["flush"] == [0.0, 1.75, 2.5]
+    w, log = _writer(clock, flush_every=1.0, flush_wall=0.0, flush_gap=1e9, checkpoint_every=1.0)
+    for t in (0.0, 0.5, 1.0):
+        w(t, None)
+    assert log["ckpt"] == [0.0, 1.0] and log["flush"] == [0.0, 1.0]
+
+
 def test_failed_write_is_reported_and_the_run_goes_on():
     def full_disk(t):
         raise OSError(28, "No space left on device")
