@@ -369,7 +369,9 @@ def test_the_recorders_records_equal_the_queries_to_the_bit():
         assert np.array_equal(rec.tension_vector[k][0], tv[2 * k : 2 * k + 2])
     dyn.set_end_data(x)
     F = dyn.end_forces(x[:nc])
-    assert np.allclose(rec.body_forces[0][0], F[0], rtol=1e-13, atol=0.0)
+    # the trace formula compiled and through the per-end queries: round-off of the largest
+    # force (NumPy 2.4 sums the end trace in another order)
+    assert np.max(np.abs(rec.body_forces[0][0] - F[0])) <= 1e-12 * np.max(np.abs(F[0]))
     first = [a.copy() for a in (rec.positions[0][0], rec.strain[1][0])]
     rec(0.52, 1.01 * x)
     assert np.array_equal(rec.positions[0][0], first[0])
