@@ -46,8 +46,30 @@ def add_iterate(acts, common) -> None:
         metavar="KEY=VALUE",
         help="a case option (docs/cfd.md), e.g. --set max_co=0.8 (repeatable)",
     )
+    a.add_argument(
+        "--leg-set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="a scene override of the leg runs, e.g. --leg-set lines.line2.end.period=4 "
+        "(repeatable; --period must be the scene's T_p with them)",
+    )
     a.add_argument("--out", type=Path, required=True, help="the study folder, e.g. results/cfd/it")
     a.add_argument("--nice", type=int, default=10, help="niceness of the OpenFOAM tools, e.g. 10")
+
+
+def _check_period(args) -> None:
+    """--period must be the excitation period of the scene with its --leg-set overrides."""
+    from ..errors import SceneError
+    from ..scene import load
+
+    tp = load(args.scene, args.leg_set).analysis.period
+    if tp is None or abs(tp - args.period) > 1e-9 * max(1.0, tp):
+        raise SceneError(
+            "--period",
+            f"{args.period:g} s, but the scene's T_p is {tp} s with its --leg-set overrides "
+            "(e.g. --leg-set lines.line2.end.period=" + f"{args.period:g})",
+        )
 
 
 def run_iterate(args) -> int:
@@ -61,6 +83,7 @@ def run_iterate(args) -> int:
         raise SceneError(
             "--cycles", f"at least 2 periods (one is the flow's start-up); got {args.cycles}"
         )
+    _check_period(args)
 
     def cfd(h5: Path, folder: Path) -> dict:
         traj = trajectory.from_results(h5, last_periods=(args.cycles, args.period))
@@ -88,6 +111,7 @@ def run_iterate(args) -> int:
             tol=args.tol,
             max_iter=args.max_iter,
             relax=args.relax,
+            leg_sets=args.leg_set,
         )
     except foam.FoamMissing as exc:
         print(f"fem-mooring: error: {exc}", file=sys.stderr)

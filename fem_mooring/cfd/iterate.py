@@ -98,6 +98,7 @@ def iterate(
     tol: float = 0.02,
     max_iter: int = 5,
     relax: float = 1.0,
+    leg_sets: list[str] = (),
 ) -> dict:
     """Iterate (a)-(d) to a fixed point of the coefficients.
 
@@ -108,6 +109,8 @@ def iterate(
         leg: ``leg(scene, folder, sets) -> results_h5``.  tol: relative change [-].
         max_iter: most iterations (the recorded ones included).
         relax: under-relaxation ω in (0, 1] of the coefficients carried forward [-].
+        leg_sets: scene overrides of every leg run (e.g. ``lines.line2.end.period=4``),
+            before the coefficients' scale factors.
     Returns:
         ``{"converged", "iterations", "coefficients", "rows"}`` (also ``iterations.json``).
     """
@@ -126,7 +129,7 @@ def iterate(
         return result
     for k in range(len(rows) + 1, max_iter + 1):
         _pin(out / f"it{k}", current)
-        h5 = leg(scene, out / f"it{k}" / "leg", scale_sets(buoy, current))
+        h5 = leg(scene, out / f"it{k}" / "leg", [*leg_sets, *scale_sets(buoy, current)])
         summary = cfd(h5, out / f"it{k}" / "cfd")
         new = {c: float(summary["inverse_quad"]["coefficients"][c]) for c in SCALE_KEYS}
         change = max(abs(new[c] - current[c]) / abs(current[c]) for c in SCALE_KEYS)

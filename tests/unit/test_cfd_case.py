@@ -580,3 +580,36 @@ def test_a_rerun_from_the_same_start_time_supersedes_the_old_file(tmp_path):
     (y / "yPlus.dat").write_text("# y+ ()\n")
     (y / "yPlus_0.dat").write_text("# y+ ()\n1.5\tbuoy\t1\t2\t3\n")
     assert results.read_yplus(tmp_path).tolist() == [[1.5, 1, 2, 3]]
+
+
+def test_leg_sets_reach_every_leg_run_before_the_scale_factors(tmp_path):
+    from fem_mooring.cfd import iterate
+
+    target = {"C_M1": 0.66, "C_M2": 0.57, "C_D1": 0.73, "C_D2": 1.2}
+    seen = []
+    leg, cfd = _reflecting(iterate, target, seen)
+    raw = []
+
+    def leg_raw(scene, out, sets):
+        raw.append(list(sets))
+        return leg(scene, out, [s for s in sets if s.startswith("bodies.0.scale")])
+
+    iterate.iterate(
+        tmp_path / "l.toml", tmp_path / "it", buoy="D0", cfd=cfd, leg=leg_raw, max_iter=2,
+        leg_sets=["lines.line2.end.period=4"],
+    )  # fmt: skip
+    assert len(raw) == 2 and all(r[0] == "lines.line2.end.period=4" for r in raw)
+
+
+def test_iterate_refuses_a_period_the_scene_does_not_have(tmp_path):
+    import subprocess
+    import sys
+
+    from tests.helpers import CASES, cli_env
+
+    cmd = [sys.executable, "-m", "fem_mooring", "cfd", "iterate", str(CASES / "leg_D0_cyclic.toml")]
+    cmd += ["--period", "4", "--out", str(tmp_path / "it")]
+    r = subprocess.run(cmd, capture_output=True, text=True, env=cli_env())
+    assert r.returncode == 2, r.stderr[-2000:]
+    assert "--period" in r.stderr and "lines.line2.end.period=4" in r.stderr
+    assert "Traceback" not in r.stderr and not (tmp_path / "it").exists()
