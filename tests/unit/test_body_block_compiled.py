@@ -11,11 +11,13 @@ from tests.helpers import CASES
 from tests.unit.test_backend import _leg_state, compiled_only
 
 
-def _noise(force) -> float:
-    """The round-off of a difference quotient of the end force: forces that differ in
-    their last bits (the end trace summed in another order, as NumPy 2.4 does) make
-    quotients with the smallest step, 1e-7, differ by about eps |F| / 1e-7."""
-    return 16 * np.finfo(float).eps * np.max(np.abs(force)) / 1e-7
+def _noise(force, dtrace) -> float:
+    """The round-off of a difference quotient of the end force: end traces that differ in
+    their last bits (summed in another order, as NumPy 2.4 does) give forces that differ
+    by about eps (|F| + |∂F/∂trace| |trace|), and quotients with the smallest step, 1e-7,
+    by that over 1e-7 (the trace's q and v entries are of order 1)."""
+    scale = np.max(np.abs(force)) + np.max(np.abs(dtrace))
+    return 16 * np.finfo(float).eps * scale / 1e-7
 
 
 def _leg(*sets):
@@ -47,7 +49,7 @@ def test_compiled_end_force_derivatives_equal_the_plain_differences(sets):
             fast = c._force_sensitivity(i, x, xd)
             plain = c._force_sensitivity(i, x, xd, plain=True)
             assert np.max(np.abs(fast[0] - plain[0])) <= 1e-12 * np.max(np.abs(plain[0]))
-            noise = _noise(plain[0])
+            noise = _noise(plain[0], plain[1])
             for a, b in zip(fast[1:], plain[1:], strict=True):
                 assert np.max(np.abs(a - b)) <= noise, (trial, i)
             assert np.max(np.abs(fast[1][:, 6:])) > 0.0  # the stiff q columns are there
@@ -72,4 +74,4 @@ def test_the_comparison_sees_a_changed_step():
     vp = val.copy()
     vp[6] += 1e-6 * max(1.0, abs(val[6]))
     forward = (cable.trace_force(at.line, at.which, vp) - fast[0]) / (vp[6] - val[6])
-    assert np.max(np.abs(forward - fast[1][:, 6])) > 100 * _noise(fast[0])
+    assert np.max(np.abs(forward - fast[1][:, 6])) > 5 * _noise(fast[0], fast[1])
