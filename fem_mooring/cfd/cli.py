@@ -83,6 +83,13 @@ def _arguments(a) -> None:
         default=None,
         help="T_p [s] of RESULTS (its last --cycles periods are imposed), e.g. 5",
     )
+    a.add_argument(
+        "--preroll",
+        type=float,
+        default=0.0,
+        help="RESULTS: mesh the body upright and turn it to the motion's start attitude over "
+        "this many seconds before the motion [s], e.g. 1 (0: mesh at the start attitude)",
+    )
     a.add_argument("--duration", type=float, default=40.0, help="towing time [s], e.g. 40")
     a.add_argument("--buoy", default="D0", help="D0, D1 or D2 (paper Table 2), e.g. D2")
     a.add_argument("--mesh", default="M1", help=f"mesh level: {', '.join(MESH_LEVELS)}, e.g. M2")
@@ -136,6 +143,8 @@ def motion(args):
     if args.period is None or args.period <= 0:
         raise SceneError("--period", "RESULTS needs the excitation period T_p [s], e.g. --period 5")
     traj = trajectory.from_results(args.results, last_periods=(args.cycles, args.period))
+    if args.preroll:
+        traj = trajectory.upright(traj, args.preroll)
     end = float(traj.time[-1])
     window = (end - (args.cycles - 1) * args.period, end) if args.cycles >= 2 else None
     return traj, end, window, args.period / 200

@@ -54,6 +54,13 @@ def add_iterate(acts, common) -> None:
         help="a scene override of the leg runs, e.g. --leg-set lines.line2.end.period=4 "
         "(repeatable; --period must be the scene's T_p with them)",
     )
+    a.add_argument(
+        "--preroll",
+        type=float,
+        default=0.0,
+        help="mesh the body upright and turn it to the motion's start attitude over this "
+        "many seconds before the motion [s], e.g. 1 (0: mesh at the start attitude)",
+    )
     a.add_argument("--out", type=Path, required=True, help="the study folder, e.g. results/cfd/it")
     a.add_argument("--nice", type=int, default=10, help="niceness of the OpenFOAM tools, e.g. 10")
 
@@ -84,9 +91,13 @@ def run_iterate(args) -> int:
             "--cycles", f"at least 2 periods (one is the flow's start-up); got {args.cycles}"
         )
     _check_period(args)
+    if not 0.0 <= args.preroll <= 100.0:
+        raise SceneError("--preroll", f"in [0, 100] s (0: off); got {args.preroll:g}")
 
     def cfd(h5: Path, folder: Path) -> dict:
         traj = trajectory.from_results(h5, last_periods=(args.cycles, args.period))
+        if args.preroll:
+            traj = trajectory.upright(traj, args.preroll)
         end = float(traj.time[-1])
         opts = options(args, traj, end, args.period / 200)
         window = (end - (args.cycles - 1) * args.period, end)

@@ -124,6 +124,51 @@ def from_body_states(time, states, window: tuple[float, float] | None = None) ->
     return Trajectory(t - t[0], s[:, :3] - s[0, :3], rot, att[0], float(t[0]))
 
 
+def _axis_angle(q: np.ndarray) -> tuple[np.ndarray, float]:
+    """Unit axis and angle [rad] of a rotation matrix (angle in [0, pi))."""
+    angle = math.acos(max(-1.0, min(1.0, 0.5 * (float(np.trace(q)) - 1.0))))
+    w = np.array([q[2, 1] - q[1, 2], q[0, 2] - q[2, 0], q[1, 0] - q[0, 1]])
+    norm = float(np.linalg.norm(w))
+    if angle < 1e-12 or norm < 1e-12:
+        return np.array([0.0, 0.0, 1.0]), 0.0
+    return w / norm, angle
+
+
+def _rodrigues(axis: np.ndarray, angle: float) -> np.ndarray:
+    k = np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]], [-axis[1], axis[0], 0.0]])
+    return np.eye(3) + math.sin(angle) * k + (1.0 - math.cos(angle)) * (k @ k)
+
+
+def upright(traj: Trajectory, preroll: float) -> Trajectory:
+    """The same motion for a mesh of the body upright (``attitude0`` the identity).
+
+    The table then carries the start attitude A0 as well: the body turns from upright to
+    A0 about A0's axis over ``preroll`` [s] (a half-cosine in the angle, from rest), and
+    the motion follows, its samples shifted by ``preroll`` and its rotations ``Q(t) A0``
+    (upright points to their position at t). ``start`` moves back by ``preroll``, so that
+    a time t of the new table is the run's time ``start + t`` after the pre-roll.
+
+    Raises:
+        SceneError: ``preroll`` not in (0, 100] s.
+    """
+    if not 0.0 < preroll <= 100.0:
+        raise SceneError("--preroll", f"a pre-roll in (0, 100] s needed; got {preroll:g}")
+    a0 = np.asarray(traj.attitude0, float)
+    axis, angle = _axis_angle(a0)
+    dt = float(np.min(np.diff(traj.time)))
+    n = max(2, int(math.ceil(preroll / dt)))
+    tau = np.linspace(0.0, preroll, n + 1)[:-1]
+    ramp = 0.5 * (1.0 - np.cos(np.pi * tau / preroll))
+    pre = np.array([_rodrigues(axis, r * angle) for r in ramp])
+    return Trajectory(
+        np.concatenate([tau, np.asarray(traj.time, float) + preroll]),
+        np.concatenate([np.zeros((n, 3)), traj.displacement]),
+        np.concatenate([pre, np.einsum("nij,jk->nik", traj.rotation, a0)]),
+        np.eye(3),
+        traj.start - preroll,
+    )
+
+
 def from_results(path: Path, body: str | None = None, window=None, last_periods=None) -> Trajectory:
     """The trajectory of a body of a fem_mooring ``results.h5`` (docs/output.md).
 

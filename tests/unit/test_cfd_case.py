@@ -613,3 +613,37 @@ def test_iterate_refuses_a_period_the_scene_does_not_have(tmp_path):
     assert r.returncode == 2, r.stderr[-2000:]
     assert "--period" in r.stderr and "lines.line2.end.period=4" in r.stderr
     assert "Traceback" not in r.stderr and not (tmp_path / "it").exists()
+
+
+def test_the_upright_trajectory_carries_the_start_attitude_after_a_preroll():
+    """A body mesh generated upright follows the same poses: after the pre-roll the
+    rotation of the upright body is the original rotation times the start attitude, the
+    displacement the original's, and the run time is start + t; the pre-roll turns from
+    the identity to A0 from rest, monotonically, with no displacement."""
+    from fem_mooring.cfd import trajectory as tr
+    from fem_mooring.errors import SceneError
+
+    rng = np.random.default_rng(3)
+    t = np.linspace(0.0, 2.0, 41)
+    rot = np.array([tr.from_euler_xyz(0.3 * np.sin(k) * rng.uniform(0.5, 1, 3)) for k in t])
+    rot = np.einsum("nij,kj->nik", rot, rot[0])  # relative to the first sample
+    disp = np.stack([0.4 * np.sin(t), 0.1 * t, -0.2 * np.cos(t) + 0.2], axis=1)
+    a0 = tr.from_euler_xyz((-0.17, 0.12, 0.05))
+    orig = tr.Trajectory(t, disp, rot, a0, start=35.0)
+    up = tr.upright(orig, 1.0)
+    n_pre = len(up.time) - len(t)
+    assert n_pre >= 20 and np.allclose(up.attitude0, np.eye(3))
+    assert up.start == pytest.approx(34.0)
+    np.testing.assert_allclose(up.time[n_pre:], t + 1.0)
+    np.testing.assert_allclose(up.rotation[n_pre:], rot @ a0, atol=1e-14)
+    np.testing.assert_allclose(up.displacement[n_pre:], disp)
+    assert np.allclose(up.rotation[0], np.eye(3)) and not np.any(up.displacement[:n_pre])
+    angles = [tr._axis_angle(q)[1] for q in up.rotation[:n_pre]]
+    assert np.all(np.diff(angles) > 0) and angles[1] < 1e-2 * tr._axis_angle(a0)[1]
+    # the last pre-roll sample leads smoothly into A0
+    assert tr._axis_angle(up.rotation[n_pre - 1] @ a0.T)[1] < 1e-2
+    # the table's round trip keeps the poses
+    back = tr.read_table_text(tr.format_table(up))
+    np.testing.assert_allclose(back.rotation, up.rotation, atol=1e-10)
+    with pytest.raises(SceneError, match="--preroll"):
+        tr.upright(orig, 0.0)
