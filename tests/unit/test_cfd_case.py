@@ -647,3 +647,16 @@ def test_the_upright_trajectory_carries_the_start_attitude_after_a_preroll():
     np.testing.assert_allclose(back.rotation, up.rotation, atol=1e-10)
     with pytest.raises(SceneError, match="--preroll"):
         tr.upright(orig, 0.0)
+
+
+def test_iterate_refuses_a_negative_preroll(tmp_path):
+    import subprocess
+    import sys
+
+    from tests.helpers import CASES, cli_env
+
+    cmd = [sys.executable, "-m", "fem_mooring", "cfd", "iterate", str(CASES / "leg_D0_cyclic.toml")]
+    cmd += ["--period", "5", "--preroll", "-1", "--out", str(tmp_path / "it")]
+    r = subprocess.run(cmd, capture_output=True, text=True, env=cli_env())
+    assert r.returncode == 2 and "--preroll" in r.stderr and "Traceback" not in r.stderr
+    assert not (tmp_path / "it").exists()
