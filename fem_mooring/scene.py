@@ -153,7 +153,8 @@ class BodySpec:
     Attributes:
         name: label.  buoy: ``D0``, ``D1`` or ``D2`` (paper Table 2).
         model: ``quad``, ``ind``, ``xyz`` or ``none`` (paper §3).  n_points: GLL points of quad.
-        scales: coefficient scale factors (scale_cm1, scale_cm2, scale_cd1, scale_cd2) [-].
+        scales: coefficient scale factors (scale_cm1, scale_cm2, scale_cd1, scale_cd2) [-],
+            each in [0, 100] (:data:`SCALE_MAX`).
         attachment_position: initial guess of attachment point 0, buoy upright [m].
         initial_velocity: v(0) of the centre of mass, inertial [m/s] (decay test).
         keep_attachment_at_rest: choose ω(0) so that attachment 0 starts at rest (§5.1).
@@ -696,6 +697,9 @@ def _check_motion_coverage(lines: list[LineSpec], t_end: float) -> None:
 BUOYS = ("D0", "D1", "D2")
 MODELS = ("quad", "ind", "xyz", "none")
 SCALES = ("scale_cm1", "scale_cm2", "scale_cd1", "scale_cd2")
+#: Largest coefficient scale factor [-]: a CFD-identified C_D2 of D0 is about 10 times
+#: DNV's 0.9 (docs/cfd.md), so the factors reach well past 10.
+SCALE_MAX = 100.0
 
 
 def _body(d: Any, i: int) -> BodySpec:
@@ -730,7 +734,7 @@ def _body(d: Any, i: int) -> BodySpec:
         buoy=_str(d, "buoy", path, BUOYS),
         model=_str(d, "model", path, MODELS, default="quad"),
         n_points=_num(d, "n_points", path, 2, 101, 7, integer=True),
-        scales={k: _num(d, k, path, 0.0, 10.0, 1.0) for k in SCALES},
+        scales={k: _num(d, k, path, 0.0, SCALE_MAX, 1.0) for k in SCALES},
         attachment_position=_vec3(d, "attachment_position", path),
         initial_velocity=v0,
         keep_attachment_at_rest=keep,

@@ -660,3 +660,16 @@ def test_iterate_refuses_a_negative_preroll(tmp_path):
     r = subprocess.run(cmd, capture_output=True, text=True, env=cli_env())
     assert r.returncode == 2 and "--preroll" in r.stderr and "Traceback" not in r.stderr
     assert not (tmp_path / "it").exists()
+
+
+def test_the_scene_takes_the_scale_factors_a_cfd_iteration_needs():
+    """C_D2 = 9.6 identified at T_p = 7 s is 10.7 times D0's DNV 0.9: a factor above 10 is
+    a valid scene value; above 100 it is refused naming the field."""
+    from fem_mooring.errors import SceneError
+    from fem_mooring.scene import load
+    from tests.helpers import CASES
+
+    sc = load(CASES / "leg_D0_cyclic.toml", ["bodies.0.scale_cd2=10.66"])
+    assert sc.bodies[0].scales["scale_cd2"] == pytest.approx(10.66)
+    with pytest.raises(SceneError, match="scale_cd2"):
+        load(CASES / "leg_D0_cyclic.toml", ["bodies.0.scale_cd2=101"])
