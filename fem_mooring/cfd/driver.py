@@ -104,7 +104,11 @@ def execute(
             from .inverse import identify_cfd
 
             summary["inverse_quad"] = identify_cfd(
-                source, loads, start=traj.start, window=fit_window
+                source,
+                loads,
+                start=traj.start,
+                window=fit_window,
+                origin_time=traj.start + traj.preroll,
             )
     (out / "summary.json").write_text(json.dumps(summary, indent=1) + "\n")
     return summary

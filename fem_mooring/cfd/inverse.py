@@ -43,6 +43,7 @@ def identify_cfd(
     *,
     start: float,
     window: tuple[float, float],
+    origin_time: float | None = None,
     model: str = "quad",
     body: str | None = None,
     dofs=PLANAR_DOFS,
@@ -54,6 +55,9 @@ def identify_cfd(
         loads: the CFD loads (time from 0 at the run's time ``start``; moment about the
             body's position at ``start``, the mesh origin).
         start: run time [s] of the table's first sample.  window: CFD times [s] to fit.
+        origin_time: run time [s] at which the body's centre is at the mesh origin, the
+            point the CFD moment is about (default ``start``; ``start + preroll`` for a
+            table with a pre-roll, :func:`fem_mooring.cfd.trajectory.upright`).
         model: ``"quad"`` or ``"ind"``.  dofs: body-frame equations (surge, heave, pitch).
     Returns:
         :func:`buoy.identify.solve`'s dictionary and ``n_samples``, ``window``.
@@ -69,7 +73,8 @@ def identify_cfd(
     moment = np.column_stack(
         [np.interp(tc[keep], loads.time, loads.moment[:, i]) for i in range(3)]
     )
-    origin = states[np.argmin(np.abs(t_run - start)), :3]
+    t_origin = start if origin_time is None else origin_time
+    origin = states[np.argmin(np.abs(t_run - t_origin)), :3]
     moment = moment - np.cross(states[keep, :3] - origin, force)  # about the centre
     inv = InverseModel(buoy, model, "kirchhoff", dofs)
     rows, rhs = [], []

@@ -39,6 +39,9 @@ class Trajectory:
         rotation: (n, 3, 3) rotation of the body relative to its initial attitude.
         attitude0: (3, 3) initial attitude, body components to inertial (``R(b0)^T``).
         start: time of the first sample in the run it was taken from [s] (0 otherwise).
+        preroll: table time at which the run's motion begins [s] (:func:`upright`; 0
+            otherwise): the body's centre is at the mesh origin, its run position at
+            ``start + preroll``.
     """
 
     time: np.ndarray
@@ -46,6 +49,7 @@ class Trajectory:
     rotation: np.ndarray
     attitude0: np.ndarray
     start: float = 0.0
+    preroll: float = 0.0
 
     def __post_init__(self) -> None:
         t = np.asarray(self.time, float)
@@ -166,6 +170,7 @@ def upright(traj: Trajectory, preroll: float) -> Trajectory:
         np.concatenate([pre, np.einsum("nij,jk->nik", traj.rotation, a0)]),
         np.eye(3),
         traj.start - preroll,
+        traj.preroll + preroll,
     )
 
 

@@ -453,6 +453,17 @@ def test_the_inverse_model_on_cfd_loads_recovers_the_coefficients(tmp_path):
     got = np.array([fit["coefficients"][k] for k in ("C_M1", "C_M2", "C_D1", "C_D2")])
     assert np.allclose(got, c, rtol=1e-6)
     assert fit["window"] == pytest.approx((5.0, 20.0))
+    # a table with a 1 s pre-roll: its times start 1 s earlier in the run, the moment is
+    # still about the body's position where the motion begins (the mesh origin)
+    pre = results.Loads(
+        t[keep] - start + 1.0, force[keep], moment[keep], force[keep], 0 * force[keep]
+    )
+    fit = identify_cfd(tmp_path, pre, start=start - 1.0, window=(6.0, 21.0), origin_time=start)
+    got = np.array([fit["coefficients"][k] for k in ("C_M1", "C_M2", "C_D1", "C_D2")])
+    assert np.allclose(got, c, rtol=1e-6)
+    wrong = identify_cfd(tmp_path, pre, start=start - 1.0, window=(6.0, 21.0))  # about t = 9 s
+    off = np.array([wrong["coefficients"][k] for k in ("C_M1", "C_M2", "C_D1", "C_D2")])
+    assert not np.allclose(off, c, rtol=1e-3)
 
 
 def test_the_iteration_stops_at_the_fixed_point_of_a_contracting_reference(tmp_path):
@@ -633,7 +644,7 @@ def test_the_upright_trajectory_carries_the_start_attitude_after_a_preroll():
     up = tr.upright(orig, 1.0)
     n_pre = len(up.time) - len(t)
     assert n_pre >= 20 and np.allclose(up.attitude0, np.eye(3))
-    assert up.start == pytest.approx(34.0)
+    assert up.start == pytest.approx(34.0) and up.preroll == pytest.approx(1.0)
     np.testing.assert_allclose(up.time[n_pre:], t + 1.0)
     np.testing.assert_allclose(up.rotation[n_pre:], rot @ a0, atol=1e-14)
     np.testing.assert_allclose(up.displacement[n_pre:], disp)
