@@ -198,6 +198,7 @@ def prepare(scene: Scene) -> Prepared:
         outputs=ts.outputs,
         step_ratio=ts.step_ratio,
         recombine=ts.recombine,
+        slack_refresh=ts.slack_refresh,
     )
     if ts.slack_ramp and integ.explicit:
         raise SceneError(

@@ -107,6 +107,12 @@ class TimeSpec:
         recombine: a kept Jacobian asked for another step (shift a) is recombined,
             ∂F/∂u + a ∂F/∂u_t from its two parts at the state it was built for (True,
             default, on the compiled backend), or rebuilt at the new state (False).
+        slack_refresh: a kept Jacobian (``jacobian_lag`` > 1) is rebuilt where a cable
+            node crossed between slack and taut since it was built (True, default: the
+            law's kink, where the tangent stiffness jumps; a Newton solve, BDF, needs it);
+            False keeps it to its age, which a Rosenbrock-W type (a W-method, its order
+            holds with an approximate Jacobian) tolerates (docs/performance.md measures
+            both).
     """
 
     t_end: float
@@ -122,6 +128,7 @@ class TimeSpec:
     outputs: str = "steps"
     step_ratio: float = 0.0
     recombine: bool = True
+    slack_refresh: bool = True
 
 
 @dataclass(frozen=True)
@@ -499,6 +506,7 @@ def _time(d: Any, period: float | None = None) -> TimeSpec:
             "outputs",
             "step_ratio",
             "recombine",
+            "slack_refresh",
         },
     )
     if "periods" in d:
@@ -517,9 +525,7 @@ def _time(d: Any, period: float | None = None) -> TimeSpec:
     force = d.get("force_cfl", False)
     if not isinstance(force, bool):
         raise SceneError("time.force_cfl", f"expected true or false, got {force!r}")
-    recombine = d.get("recombine", True)
-    if not isinstance(recombine, bool):
-        raise SceneError("time.recombine", f"expected true or false, got {recombine!r}")
+    recombine, slack_refresh = _flag(d, "recombine"), _flag(d, "slack_refresh")
     return TimeSpec(
         t_end=t_end,
         output_dt=_num(d, "output_dt", "time", 0.0, t_end, min(0.05, t_end), lo_open=True),
@@ -534,7 +540,16 @@ def _time(d: Any, period: float | None = None) -> TimeSpec:
         outputs=_str(d, "outputs", "time", OUTPUT_MODES, default="steps"),
         step_ratio=_step_ratio(d),
         recombine=recombine,
+        slack_refresh=slack_refresh,
     )
+
+
+def _flag(d: dict, key: str, default: bool = True) -> bool:
+    """A true/false field of ``[time]``."""
+    v = d.get(key, default)
+    if not isinstance(v, bool):
+        raise SceneError(f"time.{key}", f"expected true or false, got {v!r}")
+    return v
 
 
 #: ``time.outputs``: where the output times come from.

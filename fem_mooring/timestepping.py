@@ -101,6 +101,8 @@ class Integrator(KeptJacobian, DenseOutput):
             Needs an adaptive step (``-ts_adapt_type``).
         recombine: a kept Jacobian asked for another shift is recombined from its two
             parts where the system keeps them (``system.reshift``), else rebuilt.
+        slack_refresh: a kept Jacobian is rebuilt where a cable node crossed between
+            slack and taut since it was built; False keeps it to its age.
     """
 
     def __init__(
@@ -120,6 +122,7 @@ class Integrator(KeptJacobian, DenseOutput):
         outputs: str = "steps",
         step_ratio: float = 0.0,
         recombine: bool = True,
+        slack_refresh: bool = True,
     ):
         self.system = system
         self.cfl = float(cfl)
@@ -208,7 +211,7 @@ class Integrator(KeptJacobian, DenseOutput):
         self._jac_shift = 0.0
         self._jac_slack = None
         #: a kept Jacobian is rebuilt when a cable node crossed between slack and taut
-        self.slack_refresh = True
+        self.slack_refresh = bool(slack_refresh)
         #: deliver output times from the scheme's interpolant (steps not shortened to them)
         self.dense = outputs == "interpolate"
         #: adaptive steps rounded down to dt0 * ratio**k (0: as the adaptor proposes)

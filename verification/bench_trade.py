@@ -73,6 +73,68 @@ CONFIGS = [
     {"degree": 4, "n1": 2, "n2": 4, "ts": "rosw", "dt": 0.01, "lag": 20, "adapt": 3e-3},
     {"degree": 4, "n1": 3, "n2": 5, "ts": "rosw", "dt": 0.01, "lag": 20, "adapt": 1e-3},
     {"degree": 4, "n1": 3, "n2": 5, "ts": "rosw", "dt": 0.01, "lag": 20, "adapt": 3e-4},
+    # the same with the kept Jacobian not rebuilt where a node crosses between slack and
+    # taut (``time.slack_refresh = false``: kept to its age; a W-method's order holds)
+    {
+        "degree": 4,
+        "n1": 2,
+        "n2": 4,
+        "ts": "rosw",
+        "dt": 0.01,
+        "lag": 20,
+        "adapt": 1e-2,
+        "slack": False,
+    },
+    {
+        "degree": 4,
+        "n1": 2,
+        "n2": 4,
+        "ts": "rosw",
+        "dt": 0.01,
+        "lag": 50,
+        "adapt": 1e-2,
+        "slack": False,
+    },
+    {
+        "degree": 4,
+        "n1": 2,
+        "n2": 4,
+        "ts": "rosw",
+        "dt": 0.01,
+        "lag": 20,
+        "adapt": 3e-3,
+        "slack": False,
+    },
+    {
+        "degree": 4,
+        "n1": 3,
+        "n2": 5,
+        "ts": "rosw",
+        "dt": 0.01,
+        "lag": 20,
+        "adapt": 1e-3,
+        "slack": False,
+    },
+    {
+        "degree": 4,
+        "n1": 3,
+        "n2": 5,
+        "ts": "rosw",
+        "dt": 0.01,
+        "lag": 20,
+        "adapt": 5e-4,
+        "slack": False,
+    },
+    {
+        "degree": 4,
+        "n1": 3,
+        "n2": 5,
+        "ts": "rosw",
+        "dt": 0.01,
+        "lag": 20,
+        "adapt": 3e-4,
+        "slack": False,
+    },
 ]
 #: the adaptive rows' largest step [s] and ladder ratio (``time.step_ratio``)
 ADAPT_DT_MAX, ADAPT_RATIO = 0.1, 2.0
@@ -121,7 +183,8 @@ def label(cfg: dict) -> str:
     retry = " retry" if cfg.get("retry") else ""
     lag = f" lag {cfg['lag']}" if cfg.get("lag", 1) > 1 else ""
     ramp = f" ramp {cfg['ramp']:g}" if cfg.get("ramp") else ""
-    return f"P{cfg['degree']} N{cfg['n1']}/{cfg['n2']} {cfg['ts']}{retry}{lag}{ramp} {step}"
+    kept = " no slack refresh" if cfg.get("slack") is False else ""
+    return f"P{cfg['degree']} N{cfg['n1']}/{cfg['n2']} {cfg['ts']}{retry}{lag}{kept}{ramp} {step}"
 
 
 def overrides(cfg: dict, period: float, extra: list[str] = ()) -> list[str]:
@@ -145,6 +208,8 @@ def overrides(cfg: dict, period: float, extra: list[str] = ()) -> list[str]:
         sets.append(f"time.jacobian_lag={cfg['lag']}")
     if cfg.get("ramp"):
         sets.append(f"time.slack_ramp={cfg['ramp']}")
+    if cfg.get("slack") is False:
+        sets.append("time.slack_refresh=false")
     if cfg.get("adapt"):
         tol = cfg["adapt"]
         sets += [

@@ -105,4 +105,7 @@ def test_rosenbrock_and_aided_bdf_rows_load_as_scenes():
             assert sc.time.petsc["ts_rosw_type"] == bt.ROSW_TYPE
         if cfg.get("ramp"):
             assert sc.time.slack_ramp == cfg["ramp"] and "ramp" in bt.label(cfg)
+        assert sc.time.slack_refresh is (cfg.get("slack") is not False)
+        assert ("no slack refresh" in bt.label(cfg)) is (cfg.get("slack") is False)
+    assert any(c.get("slack") is False for c in rows)
     assert len({bt.label(c) for c in bt.CONFIGS}) == len(bt.CONFIGS)

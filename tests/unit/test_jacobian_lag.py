@@ -26,9 +26,14 @@ def _built_at(monkeypatch, flips: set[int], slack_refresh: bool = True) -> tuple
     numbered in ``flips``."""
     s, x0 = line2()
     integ = Integrator(
-        s, ts_type="bdf", dt=0.01, jacobian_lag=1000, energy_guard=False, resolution_guard=False
+        s,
+        ts_type="bdf",
+        dt=0.01,
+        jacobian_lag=1000,
+        energy_guard=False,
+        resolution_guard=False,
+        slack_refresh=slack_refresh,
     )
-    integ.slack_refresh = slack_refresh
     calls, built = {"n": -1, "state": 0}, []
 
     def scripted(x):
@@ -95,3 +100,27 @@ def test_recombine_off_rebuilds_for_a_new_shift_and_the_scene_field_is_checked()
     assert load(CASES / "line2_cyclic.toml").time.recombine is True
     with pytest.raises(SceneError, match="time.recombine"):
         load(CASES / "line2_cyclic.toml", ["time.recombine=2"])
+
+
+def test_slack_refresh_off_keeps_the_jacobian_to_its_age_and_the_scene_field_is_checked():
+    import pytest
+
+    from fem_mooring.errors import SceneError
+    from fem_mooring.runner import prepare
+    from fem_mooring.scene import load
+    from tests.helpers import CASES
+
+    s, x0 = line2()
+    x = x0.copy()
+    x.reshape(-1, 9)[:, 6:9] = (0.5, 0.0, 0.0)  # every node slack
+    off = Integrator(s, ts_type="bdf", dt=0.01, jacobian_lag=10, slack_refresh=False)
+    assert off._slack_pattern(x) is None
+    on = Integrator(s, ts_type="bdf", dt=0.01, jacobian_lag=10)
+    assert on._slack_pattern(x).all()
+    sets = ["time.ts_type='bdf'", "time.dt=0.01", "time.jacobian_lag=10"]
+    scene = load(CASES / "line2_cyclic.toml", [*sets, "time.slack_refresh=false"])
+    assert scene.time.slack_refresh is False
+    assert prepare(scene).integ.slack_refresh is False
+    assert load(CASES / "line2_cyclic.toml").time.slack_refresh is True
+    with pytest.raises(SceneError, match="time.slack_refresh"):
+        load(CASES / "line2_cyclic.toml", ["time.slack_refresh='no'"])
