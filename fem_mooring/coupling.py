@@ -119,11 +119,23 @@ class CoupledSystem(CoupledJacobian):
         side's backend after a :meth:`rhs` evaluation, ``end_force(k, which, x)``)."""
         source = source or self.cable
         rows = np.array([source.end_force(a.line, a.which, xc) for a in self.attachments])
+        return self.point_forces(rows.reshape(-1, 3))
+
+    def point_forces(self, rows: np.ndarray) -> list[np.ndarray]:
+        """Per body, the forces [N] on its attachment points, (n_att, 3), from ``rows``
+        (n_attachments, 3): the force of each attachment's line end on its holder."""
         forces = np.zeros((self.n_points, 3))
-        ck.sum_end_forces(self.att, rows.reshape(-1, 3), forces)
+        for j, r in enumerate(self.att[:, ck.A_ROW].tolist()):  # ck.sum_end_forces, in NumPy
+            forces[r] += rows[j]
         return [
             forces[s : s + b.n_attachments].copy() for s, b in zip(self.point_rows, self.bodies)
         ]
+
+    @property
+    def attachment_ends(self) -> np.ndarray:
+        """Each attachment's end in the order of the end tables of
+        :class:`fem_mooring.diagnostics.LineDiagnostics` (2 × line + which)."""
+        return np.array([2 * a.line + a.which for a in self.attachments], dtype=np.int64)
 
     # -------------------------------------------------------------- explicit ----------
     def rhs(self, t: float, x: np.ndarray, out: np.ndarray) -> np.ndarray:

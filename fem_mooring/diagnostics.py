@@ -289,9 +289,7 @@ class LineDiagnostics:
         u_t) in one compiled call (:func:`fem_mooring.line_kernels.end_tensions`); a line
         whose law the loops do not evaluate is read out by those functions."""
         s = self.system
-        if s.shock is not None:  # the artificial damping of the end element changes
-            for e, (k, w, _) in enumerate(self.end_list):
-                self.xi[e] = s.end_damping(k, w)
+        self.refresh_damping()
         n = len(self.end_list)
         T, tv = np.zeros(n), np.zeros((n, 3))
         X = s.nodal(x)
@@ -300,13 +298,34 @@ class LineDiagnostics:
             X, Xd, self.cells, self.weights, self.end_line, self.xi, self.coef, self.ncoef,
             float(s.slack_ramp), np.zeros((2, 9)), T, tv,
         )  # fmt: skip
+        self.generic_tensions(x, T, tv)
+        return T, tv
+
+    def refresh_damping(self) -> None:
+        """With shock capturing, the tension damping of every end afresh (the artificial
+        damping of the end element changes)."""
+        s = self.system
+        if s.shock is not None:
+            for e, (k, w, _) in enumerate(self.end_list):
+                self.xi[e] = s.end_damping(k, w)
+
+    def generic_tensions(self, x, T: np.ndarray, tv: np.ndarray) -> None:
+        """The end tensions of the lines whose law the loops do not evaluate, into T, tv."""
+        s = self.system
         for k in self.generic:
             from .output import end_tension_vector
 
             pair = [s.end_tension(k, 0, x), s.end_tension(k, 1, x)]
             T[2 * k : 2 * k + 2] = pair
             tv[2 * k : 2 * k + 2] = end_tension_vector(s, k, x, pair)
-        return T, tv
+
+    def generic_forces(self, x, F: np.ndarray) -> None:
+        """The holder forces of the motion ends of the lines whose law the loops do not
+        evaluate, into F."""
+        for k in self.generic:
+            for w in (0, 1):
+                if self.kind[2 * k + w] == K.MOTION:
+                    F[2 * k + w] = self.system.end_force(k, w, x)
 
     def end_forces(self, x: np.ndarray | None = None) -> np.ndarray:
         """Force (2L, 3) [N] each line exerts on what holds each of its motion ends (0 at
@@ -316,9 +335,7 @@ class LineDiagnostics:
         compiled call (:func:`fem_mooring.line_kernels.end_forces`); a line whose law the
         loops do not evaluate by that method."""
         s = self.system
-        if s.shock is not None:
-            for e, (k, w, _) in enumerate(self.end_list):
-                self.xi[e] = s.end_damping(k, w)
+        self.refresh_damping()
         n = len(self.end_list)
         vb, F = np.zeros((n, 3)), np.zeros((n, 3))
         for e, (_, _, end) in enumerate(self.end_list):
@@ -330,10 +347,7 @@ class LineDiagnostics:
             self.gamma0, float(s.slack_ramp), vb, np.zeros((3, 9)), F,
         )  # fmt: skip
         F[self.kind != K.MOTION] = 0.0  # a free or force end: no holder
-        for k in self.generic:
-            for w in (0, 1):
-                if self.kind[2 * k + w] == K.MOTION:
-                    F[2 * k + w] = s.end_force(k, w, x)
+        self.generic_forces(x, F)
         return F
 
     def force_sensitivity(self, k: int, which: int, x: np.ndarray, xdot: np.ndarray, vb):

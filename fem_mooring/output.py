@@ -121,36 +121,41 @@ class Recorder:
             self.body_forces[i] = list(arrays.get(f"body_force/{i}", nan))  # older checkpoints
 
     def _layout(self) -> tuple:
-        """All lines' nodes in one index array, each line's slice of it and the NaN
-        attachment forces of every body (built once)."""
+        """All lines' nodes in one index array, each line's slice of it, the NaN
+        attachment forces of every body, the compiled read-out
+        (:class:`fem_mooring.output_row.OutputReadout`) and each attachment's end (built
+        once)."""
         lay = self.__dict__.get("_lay")
         if lay is None:
+            from .output_row import OutputReadout
+
             s = self.system
             flat = [s.line_nodes[k].ravel() for k in range(len(s.lines))]
             cuts = np.cumsum([0] + [f.size for f in flat])
             nans = [np.full((b.n_attachments, 3), np.nan) for b in self.dynamic.bodies] if (
                 self.n_bodies
             ) else []  # fmt: skip
-            lay = self._lay = (np.concatenate(flat), list(zip(cuts[:-1], cuts[1:])), nans)
+            ends = self.dynamic.attachment_ends if self.n_bodies else None
+            lay = self._lay = (
+                np.concatenate(flat),
+                list(zip(cuts[:-1], cuts[1:])),
+                nans,
+                OutputReadout(s.diagnostics),
+                ends,
+            )
         return lay
 
     def __call__(self, t: float, x: np.ndarray) -> None:
-        s = self.system
-        nodes, cuts, nans = self._layout()
+        _, cuts, nans, readout, att_ends = self._layout()
         bodies = [
             np.array(x[self.nc + 13 * i : self.nc + 13 * (i + 1)]) for i in range(self.n_bodies)
         ]
-        forces = []
-        if self.n_bodies and all(bounded(b) for b in bodies):
+        usable = self.n_bodies and all(bounded(b) for b in bodies)
+        if usable:
             self.dynamic.set_end_data(x)  # the end forces the bodies receive at (t, x)
-            table = _EndForces(s.diagnostics.end_forces(x[: self.nc]))  # one compiled call
-            forces = self.dynamic.end_forces(x[: self.nc], source=table)
-        x = x[: self.nc]
-        tension, vectors = s.diagnostics.end_tensions(x)  # every end in one call
-        X = s.nodal(x)[nodes]  # every line's nodes ordered by s, one gather
-        r, v = X[:, 0:3].copy(), X[:, 3:6].copy()
-        q = X[:, 6:9]
-        e = np.sqrt(np.add.reduce(q * q, axis=-1)) - 1.0  # :meth:`CableSystem.strain`
+        # every end's tension and holder force, every node's r, v, ε: one compiled call
+        tension, vectors, F, r, v, e = readout(x[: self.nc])
+        forces = self.dynamic.point_forces(F[att_ends]) if usable else []
         T = tension.tolist()
         # append only once everything is computed: an interrupt leaves at most a ragged end
         for i, b in enumerate(bodies):
@@ -183,17 +188,6 @@ class Recorder:
         n = min(len(a) for a in series) if n is None else n
         for a in series:
             del a[n:]
-
-
-class _EndForces:
-    """``end_force(k, which, x)`` read from the forces of every end (2L, 3) of
-    :meth:`LineDiagnostics.end_forces <fem_mooring.diagnostics.LineDiagnostics.end_forces>`."""
-
-    def __init__(self, forces: np.ndarray):
-        self.forces = forces
-
-    def end_force(self, k: int, which: int, x=None) -> np.ndarray:
-        return self.forces[2 * k + which]
 
 
 def end_tension_vector(system, k: int, x: np.ndarray, tension, ends=None) -> np.ndarray:

@@ -377,3 +377,35 @@ def test_the_recorders_records_equal_the_queries_to_the_bit():
     assert np.array_equal(rec.positions[0][0], first[0])
     assert np.array_equal(rec.strain[1][0], first[1])
     assert not np.array_equal(rec.positions[0][1], first[0])
+
+
+@pytest.mark.parametrize("laws", LAWS)
+@pytest.mark.parametrize("ramp", [0.0, 0.004])
+@pytest.mark.parametrize("plain", [False, True])
+def test_the_output_readout_equals_the_separate_readouts_to_the_bit(laws, ramp, plain):
+    """:class:`OutputReadout` (one call for the recorder) gives the end tensions, the
+    holder forces and every node's r, v, ε of the separate read-outs, bit for bit, compiled
+    and plain, with a law the loops do not evaluate too."""
+    from fem_mooring.output_row import OutputReadout
+
+    law1, law2 = LAWS[laws]
+    s = _system(law2, law1)
+    s.slack_ramp = ramp
+    x = _state(s, 3)
+    s.udot.x.array[:] = np.random.default_rng(30).standard_normal(x.size) * 0.05
+    for line in s.lines:
+        for end in line.ends:
+            if hasattr(end, "velocity"):
+                end.velocity.value[:] = np.random.default_rng(31).standard_normal(3)
+    d = LineDiagnostics(s, plain=plain)
+    T, tv, F, R, V, E = OutputReadout(d, plain=plain)(x)
+    To, tvo = d.end_tensions(x)
+    np.testing.assert_array_equal(T, To)
+    np.testing.assert_array_equal(tv, tvo)
+    np.testing.assert_array_equal(F, d.end_forces(x))
+    X = s.nodal(x)[d.nodes]
+    np.testing.assert_array_equal(R, X[:, 0:3])
+    np.testing.assert_array_equal(V, X[:, 3:6])
+    strain = np.concatenate([s.strain(k, x).ravel() for k in range(len(s.lines))])
+    np.testing.assert_array_equal(E, strain)
+    assert np.any(F != 0.0) and np.any(T != 0.0)
