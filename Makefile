@@ -19,11 +19,13 @@ peers: setup
 # The seed leg in the cheapest configuration of the work-precision study that meets 0.5 %
 # on every quantity (docs/performance.md): P = 4 on 2 + 4 elements, Rosenbrock-W ra34pw2,
 # adaptive (tolerance 1.5e-3, steps up to 0.1 s on a ladder of ratio 2 from 10 ms) with a
-# kept Jacobian, the outputs from its interpolant. DEMO_SETS= runs the scene as written
+# kept Jacobian (kept through the slack-taut crossings), the outputs from its interpolant.
+# DEMO_SETS= runs the scene as written
 # (the paper's mesh, SSP-RK3 at CFL 0.5).
 DEMO_SETS ?= --set lines.line1.elements=2 --set lines.line2.elements=4 \
 	--set time.ts_type=rosw --set "time.petsc.ts_rosw_type='ra34pw2'" --set time.dt=0.01 \
-	--set time.jacobian_lag=20 --set "time.petsc.ts_adapt_type='basic'" \
+	--set time.jacobian_lag=20 --set time.slack_refresh=false \
+	--set "time.petsc.ts_adapt_type='basic'" \
 	--set time.petsc.ts_rtol=0.0015 --set time.petsc.ts_atol=0.0015 \
 	--set time.petsc.ts_adapt_dt_max=0.1 --set time.step_ratio=2 \
 	--set "time.outputs='interpolate'"

@@ -1,7 +1,9 @@
 """The error of the adaptive Rosenbrock-W configuration of :mod:`verification.bench_trade`
 against the tolerance: P = 4 on ``--n1`` + ``--n2`` elements, ``ra34pw2`` with PETSc's
 ``basic`` adaptor at rtol = atol = tol, the step ladder and the interpolated outputs (the
-study's ``adapt`` rows), one run per tolerance.
+study's ``adapt`` rows), one run per tolerance; ``--no-slack-refresh`` keeps the Jacobian
+through the slack–taut crossings (``time.slack_refresh = false``, the study's rows that say
+so).
 
 The errors are against the reference of a ``bench trade`` JSON (``--reference``, its
 converged run at that period), so a tolerance is judged by the study's own yardstick.
@@ -10,7 +12,7 @@ quantities is not monotone in the tolerance (where the adaptive steps fall moves
 peaks), so a tolerance is taken from inside a band of tolerances that all meet the level.
 
 Usage: ``python -m verification.tolerance_sweep --period 5 --tols 3e-3,2e-3,1.5e-3,1e-3
-[--n1 2 --n2 4] [--reference results/trade5/bench_trade.json] [--json PATH]``.
+[--n1 2 --n2 4] [--no-slack-refresh] [--reference results/trade5/bench_trade.json] [--json PATH]``.
 """
 
 from __future__ import annotations
@@ -28,12 +30,16 @@ except ImportError:  # running from a source checkout without installation
 from verification import bench_trade as bt
 
 
-def sweep(period: float, tols: list[float], n1: int, n2: int, ref: dict) -> list[dict]:
+def sweep(
+    period: float, tols: list[float], n1: int, n2: int, ref: dict, slack_refresh: bool = True
+) -> list[dict]:
     """One run per tolerance: its steps, CPU time and errors (or its failure)."""
     rows = []
     for tol in tols:
         cfg = {"degree": 4, "n1": n1, "n2": n2, "ts": "rosw", "dt": 0.01, "lag": 20}
         cfg["adapt"] = tol
+        if not slack_refresh:
+            cfg["slack"] = False
         r = bt.run_ours(cfg, period, 1)
         row = {"tol": tol, "label": bt.label(cfg)}
         if "failure" in r:
@@ -62,6 +68,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--tols", default="3e-3,2e-3,1.5e-3,1e-3")
     ap.add_argument("--n1", type=int, default=2)
     ap.add_argument("--n2", type=int, default=4)
+    ap.add_argument("--no-slack-refresh", action="store_true")
     ap.add_argument("--reference", type=Path, help="a bench trade JSON of this period")
     ap.add_argument("--json", type=Path)
     a = ap.parse_args(argv)
@@ -79,7 +86,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"error: --tols must be numbers separated by commas; got {a.tols!r}", file=sys.stderr)
         return 2
     print("| tol | steps | CPU [s] | max error | τ̂_B, τ̂_C, η̂_x, θ̂ [%] |\n|---|---|---|---|---|")
-    out = sweep(a.period, tols, a.n1, a.n2, rows[0]["reference"])
+    out = sweep(a.period, tols, a.n1, a.n2, rows[0]["reference"], not a.no_slack_refresh)
     if a.json:
         a.json.parent.mkdir(parents=True, exist_ok=True)
         a.json.write_text(json.dumps({"period": a.period, "rows": out}, indent=1) + "\n")
