@@ -150,7 +150,7 @@ class Recorder:
         bodies = [
             np.array(x[self.nc + 13 * i : self.nc + 13 * (i + 1)]) for i in range(self.n_bodies)
         ]
-        usable = self.n_bodies and all(bounded(b) for b in bodies)
+        usable = self.n_bodies and bounded(x[self.nc :])  # every body state
         if usable:
             self.dynamic.set_end_data(x)  # the end forces the bodies receive at (t, x)
         # every end's tension and holder force, every node's r, v, ε: one compiled call
