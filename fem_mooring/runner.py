@@ -200,6 +200,12 @@ def prepare(scene: Scene) -> Prepared:
         recombine=ts.recombine,
         slack_refresh=ts.slack_refresh,
     )
+    if not ts.slack_refresh and (integ.explicit or ts.jacobian_lag <= 1):
+        why = f"ts_type {integ.ts_type!r} is explicit" if integ.explicit else "jacobian_lag is 1"
+        raise SceneError(
+            "time.slack_refresh",
+            f"false keeps a kept Jacobian (an implicit type, jacobian_lag > 1); {why}: use true",
+        )
     if ts.slack_ramp and integ.explicit:
         raise SceneError(
             "time.slack_ramp",

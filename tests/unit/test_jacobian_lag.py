@@ -124,3 +124,7 @@ def test_slack_refresh_off_keeps_the_jacobian_to_its_age_and_the_scene_field_is_
     assert load(CASES / "line2_cyclic.toml").time.slack_refresh is True
     with pytest.raises(SceneError, match="time.slack_refresh"):
         load(CASES / "line2_cyclic.toml", ["time.slack_refresh='no'"])
+    for where, why in (([], "is explicit"), (sets[:2], "jacobian_lag is 1")):
+        scene = load(CASES / "line2_cyclic.toml", [*where, "time.slack_refresh=false"])
+        with pytest.raises(SceneError, match=f"time.slack_refresh.*{why}"):
+            prepare(scene)
