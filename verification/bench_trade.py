@@ -48,6 +48,9 @@ REFERENCE = {"degree": 4, "n1": 10, "n2": 20, "ts": "ssp", "cfl": 0.5}
 #: Its self-convergence check: the same P on 8 + 16 elements.
 REFERENCE_CHECK = {"degree": 4, "n1": 8, "n2": 16, "ts": "ssp", "cfl": 0.5}
 
+#: the fields of the rows without the slack refresh (below)
+_KEPT = {"degree": 4, "ts": "rosw", "dt": 0.01, "slack": False}
+
 CONFIGS = [
     {"degree": 2, "n1": 3, "n2": 5, "ts": "ssp", "cfl": 0.5},
     {"degree": 4, "n1": 3, "n2": 5, "ts": "ssp", "cfl": 0.5},
@@ -75,68 +78,23 @@ CONFIGS = [
     {"degree": 4, "n1": 3, "n2": 5, "ts": "rosw", "dt": 0.01, "lag": 20, "adapt": 3e-4},
     # the same with the kept Jacobian not rebuilt where a node crosses between slack and
     # taut (``time.slack_refresh = false``: kept to its age; a W-method's order holds)
-    {
-        "degree": 4,
-        "n1": 2,
-        "n2": 4,
-        "ts": "rosw",
-        "dt": 0.01,
-        "lag": 20,
-        "adapt": 1e-2,
-        "slack": False,
-    },
-    {
-        "degree": 4,
-        "n1": 2,
-        "n2": 4,
-        "ts": "rosw",
-        "dt": 0.01,
-        "lag": 50,
-        "adapt": 1e-2,
-        "slack": False,
-    },
-    {
-        "degree": 4,
-        "n1": 2,
-        "n2": 4,
-        "ts": "rosw",
-        "dt": 0.01,
-        "lag": 20,
-        "adapt": 3e-3,
-        "slack": False,
-    },
-    {
-        "degree": 4,
-        "n1": 3,
-        "n2": 5,
-        "ts": "rosw",
-        "dt": 0.01,
-        "lag": 20,
-        "adapt": 1e-3,
-        "slack": False,
-    },
-    {
-        "degree": 4,
-        "n1": 3,
-        "n2": 5,
-        "ts": "rosw",
-        "dt": 0.01,
-        "lag": 20,
-        "adapt": 5e-4,
-        "slack": False,
-    },
-    {
-        "degree": 4,
-        "n1": 3,
-        "n2": 5,
-        "ts": "rosw",
-        "dt": 0.01,
-        "lag": 20,
-        "adapt": 3e-4,
-        "slack": False,
-    },
+    *(
+        {**_KEPT, "n1": n1, "n2": n2, "lag": lag, "adapt": tol}
+        for n1, n2, lag, tol in (
+            (2, 4, 20, 1e-2),
+            (2, 4, 50, 1e-2),
+            (2, 4, 20, 3e-3),
+            (3, 5, 20, 1e-3),
+            (3, 5, 20, 5e-4),
+            (3, 5, 20, 3e-4),
+        )
+    ),
+    # and with steps up to 0.2 s (the ladder's 0.16 s) instead of 0.1 s (0.08 s)
+    {**_KEPT, "n1": 2, "n2": 4, "lag": 20, "adapt": 1e-2, "dt_max": 0.2},
+    {**_KEPT, "n1": 2, "n2": 4, "lag": 20, "adapt": 3e-3, "dt_max": 0.2},
 ]
-#: the adaptive rows' largest step [s] and ladder ratio (``time.step_ratio``)
+#: the adaptive rows' largest step [s] (a row's ``dt_max`` wins) and ladder ratio
+#: (``time.step_ratio``)
 ADAPT_DT_MAX, ADAPT_RATIO = 0.1, 2.0
 #: the Rosenbrock-W tableau of the ``rosw`` rows (docs/performance.md "Implicit schemes")
 ROSW_TYPE = "ra34pw2"
@@ -180,6 +138,8 @@ def label(cfg: dict) -> str:
     step = f"CFL {cfg['cfl']}" if "cfl" in cfg else f"dt {cfg['dt']} s"
     if cfg.get("adapt"):
         step = f"adaptive tol {cfg['adapt']:g} (dt0 {cfg['dt']} s)"
+        if "dt_max" in cfg:
+            step += f" dt_max {cfg['dt_max']:g} s"
     retry = " retry" if cfg.get("retry") else ""
     lag = f" lag {cfg['lag']}" if cfg.get("lag", 1) > 1 else ""
     ramp = f" ramp {cfg['ramp']:g}" if cfg.get("ramp") else ""
@@ -216,7 +176,7 @@ def overrides(cfg: dict, period: float, extra: list[str] = ()) -> list[str]:
             "time.petsc.ts_adapt_type='basic'",
             f"time.petsc.ts_rtol={tol}",
             f"time.petsc.ts_atol={tol}",
-            f"time.petsc.ts_adapt_dt_max={ADAPT_DT_MAX}",
+            f"time.petsc.ts_adapt_dt_max={cfg.get('dt_max', ADAPT_DT_MAX)}",
             f"time.step_ratio={ADAPT_RATIO}",
             "time.outputs='interpolate'",
         ]

@@ -107,5 +107,9 @@ def test_rosenbrock_and_aided_bdf_rows_load_as_scenes():
             assert sc.time.slack_ramp == cfg["ramp"] and "ramp" in bt.label(cfg)
         assert sc.time.slack_refresh is (cfg.get("slack") is not False)
         assert ("no slack refresh" in bt.label(cfg)) is (cfg.get("slack") is False)
+        dt_max = float(sc.time.petsc["ts_adapt_dt_max"]) if cfg.get("adapt") else None
+        assert dt_max in (None, cfg.get("dt_max", bt.ADAPT_DT_MAX))
+        assert ("dt_max" in bt.label(cfg)) is ("dt_max" in cfg)
     assert any(c.get("slack") is False for c in rows)
+    assert any("dt_max" in c for c in rows)
     assert len({bt.label(c) for c in bt.CONFIGS}) == len(bt.CONFIGS)
