@@ -145,3 +145,48 @@ def integrate_force(s, term) -> np.ndarray:
     f = term.force(st)
     dx = ufl.dx(domain=s.mesh, metadata={"quadrature_degree": 4})
     return np.array([fem.assemble_scalar(compat.compile_form(f[i] * dx)) for i in range(3)])
+
+
+def cfd_like_loads(tmp_path: Path, model: str, c, start: float = 10.0):
+    """A pitching, surging D0 run written as ``tmp_path/results.h5`` and the loads of the
+    Morison ``model`` with coefficients ``c`` = (C_M1, C_M2, C_D1, C_D2) on it, as
+    OpenFOAM's forces object writes them: inertial, the moment about the body's position
+    at ``start`` (the mesh origin), time from ``start``. Returns the loads."""
+    import h5py
+
+    from buoy.geometry import D0
+    from buoy.identify import InverseModel
+    from buoy.quaternion import rotation_matrix
+    from buoy.records import BuoyDescription
+    from buoy.signal import differentiate
+    from fem_mooring.cfd import results
+
+    buoy = BuoyDescription.from_cylinder(D0)
+    t = np.arange(0.0, 30.0 + 1e-9, 0.02)
+    w = 2 * np.pi / 5.0
+    states = np.zeros((len(t), 13))
+    states[:, 0] = 20 + 1.4 * np.sin(w * t)
+    states[:, 2] = -33 + 0.5 * np.sin(w * t + 0.4)
+    theta = 0.2 + 0.4 * np.sin(w * t + 1.0)
+    states[:, 3], states[:, 5] = np.cos(theta / 2), np.sin(theta / 2)  # pitch about j
+    states[:, 7] = 1.4 * w * np.cos(w * t)
+    states[:, 9] = 0.5 * w * np.cos(w * t + 0.4)
+    states[:, 11] = 0.4 * w * np.cos(w * t + 1.0)
+    with h5py.File(tmp_path / "results.h5", "w") as f:
+        f["time"] = t
+        g = f.create_group("bodies/buoy")
+        g["state"] = states
+        for k, v in buoy.as_attrs().items():
+            g.attrs[k] = v
+    inv = InverseModel(buoy, model, "kirchhoff", dofs=range(6))
+    acc = differentiate(t, states[:, 7:13], "savgol")
+    origin = states[np.argmin(np.abs(t - start)), :3]
+    force, moment = np.zeros((len(t), 3)), np.zeros((len(t), 3))
+    for n in range(len(t)):
+        a6, d3 = inv.hydro_columns(states[n], acc[n])
+        load = a6 @ np.asarray(c, float) + d3
+        rt = rotation_matrix(states[n, 3:7]).T
+        force[n] = rt @ load[:3]
+        moment[n] = rt @ load[3:] + np.cross(states[n, :3] - origin, force[n])
+    keep = t >= start
+    return results.Loads(t[keep] - start, force[keep], moment[keep], force[keep], 0 * force[keep])

@@ -410,54 +410,19 @@ def test_the_inverse_model_on_cfd_loads_recovers_the_coefficients(tmp_path):
     """Loads of the quad model with known C on a pitching, surging run, given as the
     forces object writes them (inertial, moment about the start position, time from the
     table's start): the fit in body components about the centre recovers C."""
-    import h5py
-
-    from buoy.geometry import D0
-    from buoy.identify import InverseModel
-    from buoy.records import BuoyDescription
-    from buoy.signal import differentiate
     from fem_mooring.cfd.inverse import identify_cfd
+    from tests.helpers import cfd_like_loads
 
-    buoy = BuoyDescription.from_cylinder(D0)
-    t = np.arange(0.0, 30.0 + 1e-9, 0.02)
-    w = 2 * np.pi / 5.0
-    states = np.zeros((len(t), 13))
-    states[:, 0] = 20 + 1.4 * np.sin(w * t)
-    states[:, 2] = -33 + 0.5 * np.sin(w * t + 0.4)
-    theta = 0.2 + 0.4 * np.sin(w * t + 1.0)
-    states[:, 3], states[:, 5] = np.cos(theta / 2), np.sin(theta / 2)  # pitch about j
-    states[:, 7] = 1.4 * w * np.cos(w * t)
-    states[:, 9] = 0.5 * w * np.cos(w * t + 0.4)
-    states[:, 11] = 0.4 * w * np.cos(w * t + 1.0)
-    with h5py.File(tmp_path / "results.h5", "w") as f:
-        f["time"] = t
-        g = f.create_group("bodies/buoy")
-        g["state"] = states
-        for k, v in buoy.as_attrs().items():
-            g.attrs[k] = v
     c = np.array([0.66, 0.57, 0.73, 6.5])  # Table 3, D0 quad (CFD fit)
-    inv = InverseModel(buoy, "quad", "kirchhoff", dofs=range(6))
-    acc = differentiate(t, states[:, 7:13], "savgol")
     start = 10.0
-    origin = states[np.argmin(np.abs(t - start)), :3]
-    force, moment = np.zeros((len(t), 3)), np.zeros((len(t), 3))
-    for n in range(len(t)):
-        a6, d3 = inv.hydro_columns(states[n], acc[n])
-        load = a6 @ c + d3
-        rt = rotation_matrix(states[n, 3:7]).T
-        force[n] = rt @ load[:3]
-        moment[n] = rt @ load[3:] + np.cross(states[n, :3] - origin, force[n])
-    keep = t >= start
-    loads = results.Loads(t[keep] - start, force[keep], moment[keep], force[keep], 0 * force[keep])
+    loads = cfd_like_loads(tmp_path, "quad", c, start)
     fit = identify_cfd(tmp_path, loads, start=start, window=(5.0, 20.0))
     got = np.array([fit["coefficients"][k] for k in ("C_M1", "C_M2", "C_D1", "C_D2")])
     assert np.allclose(got, c, rtol=1e-6)
     assert fit["window"] == pytest.approx((5.0, 20.0))
     # a table with a 1 s pre-roll: its times start 1 s earlier in the run, the moment is
     # still about the body's position where the motion begins (the mesh origin)
-    pre = results.Loads(
-        t[keep] - start + 1.0, force[keep], moment[keep], force[keep], 0 * force[keep]
-    )
+    pre = results.Loads(loads.time + 1.0, loads.force, loads.moment, loads.force, 0 * loads.force)
     fit = identify_cfd(tmp_path, pre, start=start - 1.0, window=(6.0, 21.0), origin_time=start)
     got = np.array([fit["coefficients"][k] for k in ("C_M1", "C_M2", "C_D1", "C_D2")])
     assert np.allclose(got, c, rtol=1e-6)

@@ -52,47 +52,12 @@ def test_the_ind_inverse_model_recovers_its_coefficients_from_cfd_like_loads(tmp
     """Loads of the ind model with known C on a pitching, surging run, as OpenFOAM's forces
     object writes them (inertial, moment about the mesh origin): ``model="ind"`` recovers
     C, and the quad model does not."""
-    import h5py
-
-    from buoy.geometry import D0
-    from buoy.identify import InverseModel
-    from buoy.quaternion import rotation_matrix
-    from buoy.records import BuoyDescription
-    from buoy.signal import differentiate
-    from fem_mooring.cfd import results
     from fem_mooring.cfd.inverse import identify_cfd
+    from tests.helpers import cfd_like_loads
 
-    buoy = BuoyDescription.from_cylinder(D0)
-    t = np.arange(0.0, 30.0 + 1e-9, 0.02)
-    w = 2 * np.pi / 5.0
-    states = np.zeros((len(t), 13))
-    states[:, 0] = 20 + 1.4 * np.sin(w * t)
-    states[:, 2] = -33 + 0.5 * np.sin(w * t + 0.4)
-    theta = 0.2 + 0.4 * np.sin(w * t + 1.0)
-    states[:, 3], states[:, 5] = np.cos(theta / 2), np.sin(theta / 2)
-    states[:, 7] = 1.4 * w * np.cos(w * t)
-    states[:, 9] = 0.5 * w * np.cos(w * t + 0.4)
-    states[:, 11] = 0.4 * w * np.cos(w * t + 1.0)
-    with h5py.File(tmp_path / "results.h5", "w") as f:
-        f["time"] = t
-        g = f.create_group("bodies/buoy")
-        g["state"] = states
-        for k, v in buoy.as_attrs().items():
-            g.attrs[k] = v
     c = np.array([0.65, 0.57, 0.69, 6.5])  # Table 3, D0 ind
-    inv = InverseModel(buoy, "ind", "kirchhoff", dofs=range(6))
-    acc = differentiate(t, states[:, 7:13], "savgol")
     start = 10.0
-    origin = states[np.argmin(np.abs(t - start)), :3]
-    force, moment = np.zeros((len(t), 3)), np.zeros((len(t), 3))
-    for n in range(len(t)):
-        a6, d3 = inv.hydro_columns(states[n], acc[n])
-        load = a6 @ c + d3
-        rt = rotation_matrix(states[n, 3:7]).T
-        force[n] = rt @ load[:3]
-        moment[n] = rt @ load[3:] + np.cross(states[n, :3] - origin, force[n])
-    keep = t >= start
-    loads = results.Loads(t[keep] - start, force[keep], moment[keep], force[keep], 0 * force[keep])
+    loads = cfd_like_loads(tmp_path, "ind", c, start)
     got = {
         m: np.array(
             [
