@@ -139,5 +139,5 @@ def check(ck: Checkpoint, scene_raw: dict, size: int, ts_type: str, rec: Recorde
         rec.restore(ck.records)
     except (KeyError, ValueError) as exc:
         raise SceneError("--restart", f"records do not fit the scene ({exc})") from None
-    if not rec.times or abs(rec.times[-1] - ck.time) > 1e-9 * max(1.0, abs(ck.time)):
+    if not len(rec) or abs(rec.times[-1] - ck.time) > 1e-9 * max(1.0, abs(ck.time)):
         raise SceneError("--restart", "records do not end at the checkpoint time")

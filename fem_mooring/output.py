@@ -18,8 +18,6 @@ from pathlib import Path
 import numpy as np
 import tomllib  # noqa: F401  (documents that scenes are TOML)
 
-from .guards import bounded
-
 
 def _atomic(path: Path, write, sync: bool = False) -> None:
     """Write ``path`` through ``write(tmp)`` on a temporary name, then rename it into place.
@@ -46,52 +44,126 @@ def _atomic(path: Path, write, sync: bool = False) -> None:
 
 
 class Recorder:
-    """Collects time series at output times.
+    """Collects time series at output times, one row of a
+    :class:`~fem_mooring.record_table.RecordTable` per output, written by one compiled
+    call (:meth:`fem_mooring.output_row.OutputReadout.record`).
 
-    Attributes:
+    Attributes (views of the table over the recorded outputs):
         times: output times [s].  tension: per line, (n_t, 2) end tensions [N] at s = 0, L.
         tension_vector: per line, (n_t, 2, 3) end tension vectors T t [N] at s = 0, L
             (:func:`end_tension_vector`).
-        positions, velocities, strain: per line, nodal values at output times.
+        positions, velocities, strain: per line, nodal values at output times, (n_t, n, 3)
+            [m], [m/s] and (n_t, n) [-].
+        body_states: per body, (n_t, 13) states U.  body_forces: per body, (n_t, n_att, 3)
+            forces of the lines on its attachment points [N], inertial (NaN while the
+            body's state is not usable).
     """
 
     def __init__(self, system):
+        from .output_row import L_BODY, L_E, L_FORCE, L_R, L_T, L_TV, L_V, OutputReadout
+        from .record_table import RecordTable
+
         self.dynamic = system
         self.system = getattr(system, "cable", system)
         self.nc = self.system.size
-        self.n_bodies = len(getattr(system, "bodies", []))
-        self.body_states: list[list[np.ndarray]] = [[] for _ in range(self.n_bodies)]
-        #: per body, (n_att, 3) forces of the lines on its attachment points [N], inertial
-        self.body_forces: list[list[np.ndarray]] = [[] for _ in range(self.n_bodies)]
-        self.times: list[float] = []
-        n = len(self.system.lines)
-        self.tension = [[] for _ in range(n)]
-        self.tension_vector = [[] for _ in range(n)]
-        self.positions = [[] for _ in range(n)]
-        self.velocities = [[] for _ in range(n)]
-        self.strain = [[] for _ in range(n)]
+        bodies = getattr(system, "bodies", [])
+        self.n_bodies = len(bodies)
+        s = self.system
+        n_lines = len(s.lines)
+        self._sizes = [s.line_nodes[k].size for k in range(n_lines)]
+        self._cuts = np.cumsum([0] + self._sizes)
+        self._att = [b.n_attachments for b in bodies]
+        n, n_pts = int(self._cuts[-1]), sum(self._att)
+        self.table = RecordTable(
+            {
+                "time": (),
+                "tension": (2 * n_lines,),
+                "tension_vector": (2 * n_lines, 3),
+                "position": (n, 3),
+                "velocity": (n, 3),
+                "strain": (n,),
+                "body": (self.n_bodies, 13),
+                "body_force": (n_pts, 3),
+            }
+        )
+        names = ("tension", "tension_vector", "position", "velocity", "strain", "body")
+        cols = self.table.columns
+        lay = {L_T: names[0], L_TV: names[1], L_R: names[2], L_V: names[3], L_E: names[4]}
+        lay.update({L_BODY: "body", L_FORCE: "body_force"})
+        self._lay = np.array([cols[lay[i]][0] for i in range(len(lay))], dtype=np.int64)
+        coupled = system if self.n_bodies else None
+        self._readout = OutputReadout(s.diagnostics, coupled=coupled)
 
     def __len__(self) -> int:
-        return len(self.times)
+        return len(self.table)
+
+    def __call__(self, t: float, x: np.ndarray) -> None:
+        row = self.table.row()
+        row[0] = t
+        self._readout.record(x, row, self._lay)
+        self.table.commit()  # only now: an interrupt leaves the table as it was
+
+    # ------------------------------------------------------------- the series --------
+    @property
+    def times(self) -> np.ndarray:
+        return self.table.block("time")
+
+    def _per_line(self, name: str, ends: bool) -> list[np.ndarray]:
+        a = self.table.block(name)
+        if ends:
+            return [a[:, 2 * k : 2 * k + 2] for k in range(len(self._sizes))]
+        return [a[:, i:j] for i, j in zip(self._cuts[:-1], self._cuts[1:])]
+
+    @property
+    def tension(self) -> list[np.ndarray]:
+        return self._per_line("tension", True)
+
+    @property
+    def tension_vector(self) -> list[np.ndarray]:
+        return self._per_line("tension_vector", True)
+
+    @property
+    def positions(self) -> list[np.ndarray]:
+        return self._per_line("position", False)
+
+    @property
+    def velocities(self) -> list[np.ndarray]:
+        return self._per_line("velocity", False)
+
+    @property
+    def strain(self) -> list[np.ndarray]:
+        return self._per_line("strain", False)
+
+    @property
+    def body_states(self) -> list[np.ndarray]:
+        a = self.table.block("body")
+        return [a[:, i] for i in range(self.n_bodies)]
+
+    @property
+    def body_forces(self) -> list[np.ndarray]:
+        a = self.table.block("body_force")
+        cuts = np.cumsum([0] + self._att)
+        return [a[:, i:j] for i, j in zip(cuts[:-1], cuts[1:])]
 
     def arrays(self, n: int | None = None) -> dict[str, np.ndarray]:
-        """The first ``n`` samples (default all) of every series as arrays, keyed ``time``,
-        ``tension/<k>``, ``tension_vector/<k>``, ``position/<k>``, ``velocity/<k>``,
-        ``strain/<k>`` (line index k) and ``body/<i>`` (body index i)."""
-        n = len(self.times) if n is None else n
-        out = {"time": np.asarray(self.times[:n], float)}
-        for k in range(len(self.system.lines)):
+        """The first ``n`` samples (default all) of every series as arrays (copies), keyed
+        ``time``, ``tension/<k>``, ``tension_vector/<k>``, ``position/<k>``,
+        ``velocity/<k>``, ``strain/<k>`` (line index k) and ``body/<i>``,
+        ``body_force/<i>`` (body index i)."""
+        n = len(self.table) if n is None else min(n, len(self.table))
+        out = {"time": np.array(self.times[:n])}
+        for k in range(len(self._sizes)):
             for name, data in (
-                ("tension", self.tension[k]),
-                ("tension_vector", self.tension_vector[k]),
-                ("position", self.positions[k]),
-                ("velocity", self.velocities[k]),
-                ("strain", self.strain[k]),
+                ("tension", self.tension),
+                ("tension_vector", self.tension_vector),
+                ("position", self.positions),
+                ("velocity", self.velocities),
+                ("strain", self.strain),
             ):
-                out[f"{name}/{k}"] = np.asarray(data[:n], float)
+                out[f"{name}/{k}"] = np.array(data[k][:n])
         for i in range(self.n_bodies):
-            out[f"body/{i}"] = np.asarray(self.body_states[i][:n], float)
-            out[f"body_force/{i}"] = np.asarray(self.body_forces[i][:n], float)
+            out[f"body/{i}"] = np.array(self.body_states[i][:n])
+            out[f"body_force/{i}"] = np.array(self.body_forces[i][:n])
         return out
 
     def restore(self, arrays: dict[str, np.ndarray]) -> None:
@@ -104,90 +176,39 @@ class Recorder:
         for key, a in arrays.items():
             if len(a) != n:
                 raise ValueError(f"record {key!r} has {len(a)} samples, time has {n}")
-        self.times = [float(t) for t in arrays["time"]]
-        for k in range(len(self.system.lines)):
-            n_nodes = self.system.line_nodes[k].size
-            pos = arrays[f"position/{k}"]
+        for k, n_nodes in enumerate(self._sizes):
+            pos = np.asarray(arrays[f"position/{k}"])
             if n and pos.shape[1:] != (n_nodes, 3):
                 raise ValueError(f"line {k}: records have {pos.shape[1]} nodes, not {n_nodes}")
-            self.tension[k] = [list(r) for r in arrays[f"tension/{k}"]]
-            self.tension_vector[k] = list(arrays[f"tension_vector/{k}"])
-            self.positions[k] = list(pos)
-            self.velocities[k] = list(arrays[f"velocity/{k}"])
-            self.strain[k] = list(arrays[f"strain/{k}"])
-        for i in range(self.n_bodies):
-            self.body_states[i] = list(arrays[f"body/{i}"])
-            nan = np.full((n, self.dynamic.bodies[i].n_attachments, 3), np.nan)
-            self.body_forces[i] = list(arrays.get(f"body_force/{i}", nan))  # older checkpoints
+        lines = range(len(self._sizes))
 
-    def _layout(self) -> tuple:
-        """All lines' nodes in one index array, each line's slice of it, the NaN
-        attachment forces of every body, the compiled read-out
-        (:class:`fem_mooring.output_row.OutputReadout`) and each attachment's end (built
-        once)."""
-        lay = self.__dict__.get("_lay")
-        if lay is None:
-            from .output_row import OutputReadout
-
-            s = self.system
-            flat = [s.line_nodes[k].ravel() for k in range(len(s.lines))]
-            cuts = np.cumsum([0] + [f.size for f in flat])
-            nans = [np.full((b.n_attachments, 3), np.nan) for b in self.dynamic.bodies] if (
-                self.n_bodies
-            ) else []  # fmt: skip
-            ends = self.dynamic.attachment_ends if self.n_bodies else None
-            lay = self._lay = (
-                np.concatenate(flat),
-                list(zip(cuts[:-1], cuts[1:])),
-                nans,
-                OutputReadout(s.diagnostics),
-                ends,
+        def cat(name: str, shape: tuple) -> np.ndarray:
+            return np.concatenate(
+                [np.asarray(arrays[f"{name}/{k}"], float).reshape(n, *shape) for k in lines],
+                axis=1,
             )
-        return lay
 
-    def __call__(self, t: float, x: np.ndarray) -> None:
-        _, cuts, nans, readout, att_ends = self._layout()
-        bodies = [
-            np.array(x[self.nc + 13 * i : self.nc + 13 * (i + 1)]) for i in range(self.n_bodies)
-        ]
-        usable = self.n_bodies and bounded(x[self.nc :])  # every body state
-        if usable:
-            self.dynamic.set_end_data(x)  # the end forces the bodies receive at (t, x)
-        # every end's tension and holder force, every node's r, v, ε: one compiled call
-        tension, vectors, F, r, v, e = readout(x[: self.nc])
-        forces = self.dynamic.point_forces(F[att_ends]) if usable else []
-        T = tension.tolist()
-        # append only once everything is computed: an interrupt leaves at most a ragged end
-        for i, b in enumerate(bodies):
-            self.body_states[i].append(b)
-            self.body_forces[i].append(np.array(forces[i]) if forces else nans[i])
-        for k, (a, z) in enumerate(cuts):
-            self.tension[k].append(T[2 * k : 2 * k + 2])
-            self.tension_vector[k].append(vectors[2 * k : 2 * k + 2])
-            self.positions[k].append(r[a:z])
-            self.velocities[k].append(v[a:z])
-            self.strain[k].append(e[a:z])
-        self.times.append(float(t))
-
-    def _series(self) -> list[list]:
-        return [
-            self.times,
-            *self.body_states,
-            *self.body_forces,
-            *self.tension,
-            *self.tension_vector,
-            *self.positions,
-            *self.velocities,
-            *self.strain,
-        ]
+        data = {
+            "time": arrays["time"],
+            "tension": cat("tension", (2,)),
+            "tension_vector": cat("tension_vector", (2, 3)),
+            "position": cat("position", (-1, 3)),
+            "velocity": cat("velocity", (-1, 3)),
+            "strain": cat("strain", (-1,)),
+        }
+        if self.n_bodies:
+            data["body"] = np.stack([arrays[f"body/{i}"] for i in range(self.n_bodies)], 1)
+            nan = [np.full((n, m, 3), np.nan) for m in self._att]  # older checkpoints
+            data["body_force"] = np.concatenate(
+                [arrays.get(f"body_force/{i}", nan[i]) for i in range(self.n_bodies)], axis=1
+            )
+        self.table.fill(data)
 
     def trim(self, n: int | None = None) -> None:
-        """Cut every series to its first ``n`` samples (default: to the shortest series, the
-        samples all series hold after an interrupted :meth:`__call__`)."""
-        series = self._series()
-        n = min(len(a) for a in series) if n is None else n
-        for a in series:
-            del a[n:]
+        """Cut every series to its first ``n`` samples (default: all recorded; an
+        interrupted :meth:`__call__` records nothing)."""
+        if n is not None:
+            self.table.trim(n)
 
 
 def end_tension_vector(system, k: int, x: np.ndarray, tension, ends=None) -> np.ndarray:

@@ -326,7 +326,7 @@ def run_scene(
             "complete": status == "complete",
             "status": status,
             "failure": failure,
-            "t_end": rec.times[-1] if rec.times else None,
+            "t_end": float(rec.times[-1]) if len(rec) else None,
             "steps": integ.steps,
             "rhs_calls": integ.rhs_calls,
             "dofs": system.size,
@@ -342,7 +342,7 @@ def run_scene(
         return {
             "complete": complete,
             "failure": failure,
-            "t_reached": rec.times[-1] if rec.times else 0.0,
+            "t_reached": float(rec.times[-1]) if len(rec) else 0.0,
             "ts_type": integ.ts_type,
             "degree": system.degree,
             "body_names": [b.name for b in scene.bodies],
@@ -428,7 +428,7 @@ def run_scene(
         failure = exc
     except KeyboardInterrupt:  # Ctrl-C, or SIGTERM under the command: keep what was computed
         rec.trim()
-        msg = f"interrupted at t = {rec.times[-1] if rec.times else t0:g} s"
+        msg = f"interrupted at t = {float(rec.times[-1]) if len(rec) else t0:g} s"
         if snap and snap["n"] <= len(rec):
             write_checkpoint()
         write_h5(out / "results.h5", rec, scene_text, meta(False, msg))

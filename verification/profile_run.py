@@ -1,6 +1,6 @@
 """Per-part CPU time of a whole run of the seed leg in one configuration of
 :mod:`verification.bench_trade` (``--degree``, ``--n1``, ``--n2``, ``--ts``, ``--dt``,
-``--lag``, ``--adapt``: the keys of its configurations).
+``--lag``, ``--adapt``, ``--dt-max``: the keys of its configurations).
 
 Each run is timed whole (the summary's stepping CPU time) and by parts, with a wrapper per
 callable measuring CPU time (``time.process_time``; not ``cProfile``, whose cost per Python
@@ -17,7 +17,7 @@ KEY=VALUE`` runs the configuration with and without that override in alternating
 in the same process and prints both (an A/B of one option).
 
 Usage: ``python -m verification.profile_run [--period 4] [--degree 4 --n1 2 --n2 4]
-[--ts rosw] [--dt 0.01] [--lag 20] [--adapt 0.01] [--rounds 3] [--set KEY=VALUE ...]
+[--ts rosw] [--dt 0.01] [--lag 20] [--adapt 0.01] [--dt-max 0.2] [--rounds 3] [--set KEY=VALUE ...]
 [--compare KEY=VALUE] [--json PATH]``.
 """
 
@@ -171,6 +171,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--dt", type=float, default=0.01)
     ap.add_argument("--lag", type=int, default=20)
     ap.add_argument("--adapt", type=float, default=0.01, help="0: a fixed step")
+    ap.add_argument("--dt-max", type=float, help="the adaptive steps' largest [s]")
     ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
     ap.add_argument("--compare", metavar="KEY=VALUE", help="an override to A/B against")
@@ -179,6 +180,8 @@ def main(argv: list[str] | None = None) -> int:
     cfg = {"degree": a.degree, "n1": a.n1, "n2": a.n2, "ts": a.ts, "dt": a.dt, "lag": a.lag}
     if a.adapt:
         cfg["adapt"] = a.adapt
+        if a.dt_max:
+            cfg["dt_max"] = a.dt_max
     res = profile(cfg, a.period, a.rounds, a.set, a.compare)
     print("\n\n".join(markdown(r) for r in res))
     if a.json:

@@ -11,6 +11,7 @@ lists are their arguments, so one cache entry serves every scene.
 same way, under a key that also hashes the files whose functions it compiles
 (``loops.py``, :mod:`fem_mooring.coupling_kernels`, :mod:`buoy.kernels`): numba checks
 only the time stamp of the caller's file, so an edit of a callee makes a new entry.
+The recorder's read-out (:mod:`fem_mooring.output_row`) likewise.
 """
 
 from __future__ import annotations
@@ -49,6 +50,18 @@ def coupled_loops():
         Path(line_kernels.__file__),
     )
     return _cached("fem_mooring_coupled", _HERE / "coupled_loops.py", deps)
+
+
+def output_row():
+    """The recorder's read-out (:mod:`fem_mooring.output_row`), imported from its cached
+    copy (keyed also by the kernels it calls)."""
+    import buoy.kernels
+
+    from .. import coupling_kernels, line_kernels, output_row
+
+    deps = (Path(line_kernels.__file__), Path(coupling_kernels.__file__))
+    deps += (Path(buoy.kernels.__file__),)
+    return _cached("fem_mooring_output_row", Path(output_row.__file__), deps)
 
 
 def _cached(stem: str, source: Path, deps: tuple[Path, ...]):

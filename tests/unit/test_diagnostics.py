@@ -341,23 +341,36 @@ def test_end_forces_compiled_plain_and_queries_agree(seed, laws, ramp):
             np.testing.assert_allclose(F[2 * k + which], ref, rtol=TOL, atol=1e-9)
 
 
-def test_the_recorders_records_equal_the_queries_to_the_bit():
-    """One output of the seed leg: every line's positions, velocities and strain (one
-    gather of all lines' nodes) equal ``line_values`` and ``strain`` line by line, the end
-    tensions ``end_tensions``, the attachment forces ``end_forces``; a later output leaves
-    the earlier records unchanged."""
+def _leg_recorder(compiled_bodies: bool):
+    """The seed leg (3 + default elements), its coupled system with the bodies compiled
+    or in plain Python, a recorder of it and a perturbed state."""
+    from fem_mooring.coupling import Attachment, CoupledSystem
     from fem_mooring.output import Recorder
-    from fem_mooring.runner import prepare
+    from fem_mooring.runner import build_bodies, prepare
     from fem_mooring.scene import load
     from tests.helpers import CASES
     from tests.unit.test_backend import _leg_state
 
     prep = prepare(load(CASES / "leg_D0_cyclic.toml", ["lines.line1.elements=3"]))
     dyn = prep.dynamic
-    s, nc = dyn.cable, dyn.cable.size
+    if not compiled_bodies:
+        bodies = build_bodies(prep.scene, compiled=False)
+        dyn = CoupledSystem(dyn.cable, bodies, [Attachment(*a) for a in prep.scene.attachments])
     rng = np.random.default_rng(5)
     x = _leg_state(prep) + 1e-3 * rng.normal(size=dyn.size)
-    rec = Recorder(dyn)
+    return dyn, Recorder(dyn), x
+
+
+@pytest.mark.parametrize("compiled_bodies", [True, False])
+def test_the_recorders_records_equal_the_queries_to_the_bit(compiled_bodies):
+    """One output of the seed leg: every line's positions, velocities and strain (one
+    gather of all lines' nodes) equal ``line_values`` and ``strain`` line by line, the end
+    tensions ``end_tensions``, the attachment forces ``end_forces`` (the bodies' kinematics
+    compiled in the read-out's call, or in Python before it); a later output leaves the
+    earlier records unchanged."""
+    dyn, rec, x = _leg_recorder(compiled_bodies)
+    assert rec._readout.python_bodies is not compiled_bodies
+    s, nc = dyn.cable, dyn.cable.size
     rec(0.5, x)
     T, tv = s.diagnostics.end_tensions(x[:nc])
     for k in range(len(s.lines)):
@@ -365,18 +378,41 @@ def test_the_recorders_records_equal_the_queries_to_the_bit():
         assert np.array_equal(rec.positions[k][0], vals[..., 0:3].reshape(-1, 3))
         assert np.array_equal(rec.velocities[k][0], vals[..., 3:6].reshape(-1, 3))
         assert np.array_equal(rec.strain[k][0], s.strain(k, x[:nc]).ravel())
-        assert rec.tension[k][0] == T[2 * k : 2 * k + 2].tolist()
+        assert np.array_equal(rec.tension[k][0], T[2 * k : 2 * k + 2])
         assert np.array_equal(rec.tension_vector[k][0], tv[2 * k : 2 * k + 2])
+    assert np.array_equal(rec.body_states[0][0], x[nc:])
     dyn.set_end_data(x)
     F = dyn.end_forces(x[:nc])
     # the trace formula compiled and through the per-end queries: round-off of the largest
     # force (NumPy 2.4 sums the end trace in another order)
     assert np.max(np.abs(rec.body_forces[0][0] - F[0])) <= 1e-12 * np.max(np.abs(F[0]))
+    assert np.any(F[0] != 0.0)
     first = [a.copy() for a in (rec.positions[0][0], rec.strain[1][0])]
     rec(0.52, 1.01 * x)
     assert np.array_equal(rec.positions[0][0], first[0])
     assert np.array_equal(rec.strain[1][0], first[1])
     assert not np.array_equal(rec.positions[0][1], first[0])
+    assert rec.times.tolist() == [0.5, 0.52]
+
+
+@pytest.mark.parametrize("compiled_bodies", [True, False])
+@pytest.mark.parametrize("bad", ["inf", "zero quaternion"])
+def test_an_output_of_an_unusable_body_state_records_nan_forces(compiled_bodies, bad):
+    """A body state that is not finite, or whose quaternion is zero, gets NaN attachment
+    forces in its output (the lines' records are still computed), not an exception."""
+    dyn, rec, x = _leg_recorder(compiled_bodies)
+    nc = dyn.cable.size
+    rec(0.0, x)
+    y = x.copy()
+    if bad == "inf":
+        y[nc + 7] = np.inf
+    else:
+        y[nc + 3 : nc + 7] = 0.0
+    rec(0.1, y)
+    assert np.all(np.isnan(rec.body_forces[0][1]))
+    assert np.all(np.isfinite(rec.tension[0][1]))
+    assert np.array_equal(rec.body_states[0][1], y[nc:])
+    assert np.all(np.isfinite(rec.body_forces[0][0]))
 
 
 @pytest.mark.parametrize("laws", LAWS)
