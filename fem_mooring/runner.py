@@ -29,7 +29,7 @@ from .waves import BodyWaves
 def build_system(scene: Scene) -> CableSystem:
     """The cable system of a scene (on the scene's backend, :mod:`fem_mooring.backend`)."""
     e = scene.environment
-    return CableSystem(
+    system = CableSystem(
         scene.lines,
         degree=scene.degree,
         env=Environment(g=e.g, rho=e.rho, depth=e.depth),
@@ -39,6 +39,8 @@ def build_system(scene: Scene) -> CableSystem:
         backend=scene.time.backend,
         slack_ramp=scene.time.slack_ramp,
     )
+    system.jacobian_sparsity = scene.time.jacobian_sparsity
+    return system
 
 
 def summarize(rec: Recorder, t_window: float | None = None) -> dict:

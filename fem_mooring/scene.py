@@ -113,6 +113,12 @@ class TimeSpec:
             False keeps it to its age, which a Rosenbrock-W type (a W-method, its order
             holds with an approximate Jacobian) tolerates (docs/performance.md measures
             both).
+        jacobian_sparsity: the stored entries of the implicit Jacobian on the compiled
+            backend: ``"probed"`` (default) those some state makes nonzero, found at
+            random states when the matrix is made (a third of the entities' blocks on
+            the seed leg; the LU costs half); ``"blocks"``: every entry of the cells' and
+            facets' dense blocks (DOLFINx's sparsity, which the ``dolfinx`` backend always
+            uses). The two give the same Jacobian.
     """
 
     t_end: float
@@ -129,6 +135,7 @@ class TimeSpec:
     step_ratio: float = 0.0
     recombine: bool = True
     slack_refresh: bool = True
+    jacobian_sparsity: str = "probed"
 
 
 @dataclass(frozen=True)
@@ -507,6 +514,7 @@ def _time(d: Any, period: float | None = None) -> TimeSpec:
             "step_ratio",
             "recombine",
             "slack_refresh",
+            "jacobian_sparsity",
         },
     )
     if "periods" in d:
@@ -541,6 +549,9 @@ def _time(d: Any, period: float | None = None) -> TimeSpec:
         step_ratio=_step_ratio(d),
         recombine=recombine,
         slack_refresh=slack_refresh,
+        jacobian_sparsity=_str(
+            d, "jacobian_sparsity", "time", JACOBIAN_SPARSITIES, default="probed"
+        ),
     )
 
 
@@ -552,6 +563,8 @@ def _flag(d: dict, key: str, default: bool = True) -> bool:
     return v
 
 
+#: ``time.jacobian_sparsity``: which entries of the implicit Jacobian are stored.
+JACOBIAN_SPARSITIES = ("probed", "blocks")
 #: ``time.outputs``: where the output times come from.
 OUTPUT_MODES = ("steps", "interpolate")
 #: Range of ``time.step_ratio`` (besides 0, off) [-].

@@ -115,6 +115,10 @@ class CableSystem(CableQueries):
             run, else ``"dolfinx"`` (the reason in ``backend_note``).
     """
 
+    #: the implicit Jacobian's stored entries on the compiled backend (``time.
+    #: jacobian_sparsity``): ``"probed"`` or ``"blocks"``
+    jacobian_sparsity = "probed"
+
     def __init__(
         self,
         lines: list[LineSpec],

@@ -137,9 +137,11 @@ class Integrator(KeptJacobian, DenseOutput):
             "ts_adapt_type": "none",
             "ksp_type": "preonly",
             "pc_type": "lu",
-            # RCM leaves no fill in the LU of a line's banded Jacobian (PETSc's nested
-            # dissection does): −10 % per implicit step, the answer the same to round-off
-            # (docs/performance.md, "The compiled implicit path")
+            # RCM leaves no fill in the LU of a line's banded Jacobian of dense blocks and
+            # little in that of its probed sparsity (PETSc's nested dissection fills
+            # both): −10 % per implicit step, the answer the same to round-off
+            # (docs/performance.md, "The compiled implicit path", "The Jacobian's true
+            # sparsity")
             "pc_factor_mat_ordering_type": "rcm",
         }
         defaults.update(options or {})

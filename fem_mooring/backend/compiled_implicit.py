@@ -28,6 +28,17 @@ from ..errors import SceneError
 from .cache import loops
 from .compiled import _FormData, _refuse, _Store
 
+#: (scale, spread) of the random states at which the sparsity of J is probed: every
+#: coefficient value w becomes w (scale + ½ n₁) + spread n₂ (n₁, n₂ standard normal).
+#: Spreads from 1 mm to 10 km put every node on both sides of every switch of the terms
+#: (slack and taut, in and above a seabed down to kilometres, speeds below and above the
+#: friction's velocity scale); the scaled ones keep the current state's order.
+PROBES = (
+    *((1.0, 10.0**k) for k in range(-3, 5)),
+    (0.3, 0.05),
+    (2.0, 0.05),
+)
+
 _ATTR = "fem_mooring_csr"
 """Name under which a matrix of :meth:`CompiledImplicit.create_matrix` keeps its layout."""
 
@@ -48,14 +59,17 @@ class _Layout:
         #: the parts (A, B) of the last J = A + a B written, for another shift
         self.parts: tuple[np.ndarray, np.ndarray] | None = None
 
-    def locate(self, part_keys: list[np.ndarray], source) -> None:
-        """The CSR index of every element-matrix entry of each part of J."""
+    def locate(self, part_keys: list[np.ndarray], source, needed: np.ndarray) -> None:
+        """The CSR index of every element-matrix entry of each part of J, −1 for an entry
+        not stored (zero for every state); ``needed``: the keys that must be stored."""
         self.pos = []
         for k in part_keys:
-            p = np.searchsorted(self.keys, k)
-            if k.size and (p.max() >= self.keys.size or np.any(self.keys[p] != k)):
-                raise RuntimeError("the Jacobian's sparsity changed: create the matrix again")
+            p = np.minimum(np.searchsorted(self.keys, k), self.keys.size - 1)
+            p[self.keys[p] != k] = -1
             self.pos.append(p.astype(np.int64))
+        q = np.minimum(np.searchsorted(self.keys, needed), self.keys.size - 1)
+        if needed.size and np.any(self.keys[q] != needed):
+            raise RuntimeError("the Jacobian's sparsity changed: create the matrix again")
         self.source = source
 
 
@@ -145,9 +159,10 @@ class CompiledImplicit:
         self._sync()
         N = self.n if size is None else int(size)
         keys = self._part_keys(N)
+        needed = self._stored_keys(N, keys)
         more = [] if extra is None else [_pair_keys(np.asarray(extra), N)]
-        lay = _Layout(N, np.unique(np.concatenate([*keys, *more])))
-        lay.locate(keys, self._source)
+        lay = _Layout(N, np.unique(np.concatenate([needed, *more])))
+        lay.locate(keys, self._source, needed)
         mat = compat.aij_with_arrays(N, lay.indptr, lay.indices, lay.vals)
         mat.setAttr(_ATTR, lay)
         return mat
@@ -165,8 +180,56 @@ class CompiledImplicit:
         if lay is None:
             raise ValueError("the compiled Jacobian needs a matrix of its create_matrix()")
         if lay.source is not self._source:  # the forms were rebuilt
-            lay.locate(self._part_keys(lay.size), self._source)
+            keys = self._part_keys(lay.size)
+            lay.locate(keys, self._source, self._stored_keys(lay.size, keys))
         return lay
+
+    def _stored_keys(self, N: int, keys: list[np.ndarray]) -> np.ndarray:
+        """The entries of J's element matrices the matrix stores: those some state makes
+        nonzero (``system.jacobian_sparsity = "probed"``, :meth:`_nonzero_keys`) or every
+        entry of the entities' dense blocks (``"blocks"``)."""
+        if self.system.jacobian_sparsity == "probed":
+            return self._nonzero_keys(N, keys)
+        return np.unique(np.concatenate(keys)) if keys else np.zeros(0, np.int64)
+
+    def _nonzero_keys(self, N: int, keys: list[np.ndarray]) -> np.ndarray:
+        """The entries of J's element matrices (``keys``, :meth:`_part_keys`) that are
+        nonzero for some state: J's two parts (shift 0 and 1) over the whole sparsity of
+        the integrals' entities, at :data:`PROBES` random perturbations of every
+        coefficient and constant the kernels read (the state, its rate, the fields, the
+        ends' data, the time; both sides of the slack–taut kink), an entry kept where
+        any of them is nonzero (or not finite). The rest — most of the entities' dense
+        blocks: each of the 9 fields couples to a few others only — is zero whatever
+        the state, and leaving it out of the matrix halves the LU's cost
+        (docs/performance.md, "The Jacobian's true sparsity")."""
+        full = np.unique(np.concatenate(keys)) if keys else np.zeros(0, np.int64)
+        lay = _Layout(N, full)
+        lay.locate(keys, self._source, np.zeros(0, np.int64))
+        W, rng = self.store.W, np.random.default_rng(20261217)
+        saved = W.copy()
+        consts = [part.pack_constants().copy() for part in self.jparts]
+        shift = [part.slot(self.system.shift) for part in self.jparts]
+        nz = np.zeros(full.size, dtype=bool)
+        try:
+            for scale, spread in PROBES:
+                W[:] = saved * (scale + 0.5 * rng.standard_normal(W.size))
+                W += spread * rng.standard_normal(W.size)
+                for a in (0.0, 1.0):
+                    lay.vals[:] = 0.0
+                    for part, c, sh, pos, poff in zip(
+                        self.jparts, consts, shift, lay.pos, self._offsets(), strict=True
+                    ):
+                        c = c * (1.0 + 0.5 * rng.standard_normal(c.size))
+                        c += rng.standard_normal(c.size)
+                        if sh >= 0:
+                            c[sh] = a
+                        self.loops.assemble_matrix(
+                            lay.vals, pos, poff, *part.data, c, W, *self.shared
+                        )
+                    nz |= lay.vals != 0.0
+        finally:
+            W[:] = saved
+        return full[nz]
 
     def add_jacobian(self, x: np.ndarray, xdot: np.ndarray, a: float, P: PETSc.Mat) -> None:
         """Add ∂F/∂u + a ∂F/∂u_t into the CSR values of ``P`` (no ``assemble()``)."""

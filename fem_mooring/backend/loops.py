@@ -184,8 +184,9 @@ def assemble_matrix(
     Each element matrix (row-major; an interior facet's is the 2 × 2 block matrix of its
     two cells) goes entry by entry to ``vals[pos[p]]``, p running from ``poff[i]`` over the
     entities of integral i: ``pos`` is the CSR index of every (entity, local row, local
-    column), built once from the sparsity (:mod:`fem_mooring.backend.compiled_implicit`).
-    The other arguments are those of :func:`assemble` (test and trial space are one).
+    column), built once from the sparsity (:mod:`fem_mooring.backend.compiled_implicit`);
+    −1 where the sparsity leaves the entry out (zero for every state). The other arguments
+    are those of :func:`assemble` (test and trial space are one).
     """
     m1 = vdm.shape[1] * bs
     wbuf, xbuf, ent, perm = _buffers(coef, gdm)
@@ -217,7 +218,9 @@ def assemble_matrix(
                 perm,
             )
             for k in range(mm):
-                vals[pos[p + k]] += A[k]
+                q = pos[p + k]
+                if q >= 0:  # −1: an entry that is zero for every state (not stored)
+                    vals[q] += A[k]
             p += mm
 
 

@@ -130,10 +130,43 @@ def test_petsc_refactors_the_shared_values():
         s.ijacobian(0.2, x, xdot, a, A)
         ksp.setOperators(A)  # what SNES does after every Jacobian
         ksp.solve(b, y)
-        Ad = dense(A)
-        assert np.allclose(Ad @ y.getArray(), b.getArray(), rtol=1e-10, atol=0.0)
+        Ad, yv = dense(A), y.getArray()
+        # the LU solve is backward stable: the residual is round-off of |A| |y| (this J's
+        # condition number is ~1e8, so |A| |y| is ~1e8 |b|)
+        res = np.max(np.abs(Ad @ yv - b.getArray()))
+        assert res <= 1e-15 * np.max(np.sum(np.abs(Ad), axis=1)) * np.max(np.abs(yv))
         sols.append(y.getArray().copy())
     assert _rel(sols[0], sols[1]) > 1e-3
+
+
+@compiled_only
+def test_the_matrix_stores_only_the_entries_some_state_makes_nonzero():
+    """The compiled Jacobian's sparsity is J's true one, found at random perturbations of
+    every coefficient: far fewer entries than the entities' dense blocks, and a matrix
+    created while a field of the forms is zero (the shock-capturing viscosity ν) holds
+    its entries once that field is on (J equal to DOLFINx's, whose sparsity is the
+    blocks')."""
+    from fem_mooring.viscosity import ViscositySpec
+
+    s = CableSystem(
+        [_line(ALL, VISCO, elements=4)],
+        degree=2,
+        env=Environment(depth=20.05),
+        viscosity=ViscositySpec(),
+    )
+    s.shock.nu.x.array[:] = 0.0
+    c, d = make_implicit("compiled", s), make_implicit("dolfinx", s)
+    Ac, Ad = c.create_matrix(), d.create_matrix()
+    s.shock.nu.x.array[:] = np.linspace(0.5, 2.0, s.shock.nu.x.array.size)
+    s.update_time(0.7)
+    for seed in (1, 2):
+        x = _bottom_state(s, seed=seed)
+        xdot = 0.1 * np.random.default_rng(seed).standard_normal(s.size)
+        c.ijacobian(x, xdot, 7.0, Ac)
+        d.ijacobian(x, xdot, 7.0, Ad)
+        Jd = dense(Ad)
+        assert np.max(np.abs(Jd - dense(Ac))) <= J_TOL * np.max(np.abs(Jd))
+    assert Ac.getInfo()["nz_used"] < 0.6 * Ad.getInfo()["nz_used"]
 
 
 @compiled_only
@@ -268,3 +301,32 @@ def test_implicit_forms_it_cannot_read_are_refused_or_fall_back(monkeypatch):
     prep = prepare(parse(data))
     assert prep.system.implicit_backend.name == "dolfinx" == prep.system.backend
     assert "unreadable" in prep.system.backend_note
+
+
+@compiled_only
+def test_the_scene_chooses_the_stored_entries():
+    """``time.jacobian_sparsity``: ``"blocks"`` stores the entities' dense blocks (the
+    same Jacobian, more entries); another value is refused naming the field."""
+    from fem_mooring.errors import SceneError
+    from fem_mooring.runner import prepare
+    from fem_mooring.scene import load
+    from tests.unit.test_backend import _leg_state
+
+    base = ["time.ts_type=bdf", "time.dt=0.02", "lines.line1.elements=3"]
+    out = {}
+    for mode in ("probed", "blocks"):
+        prep = prepare(
+            load(CASES / "leg_D0_cyclic.toml", [*base, f"time.jacobian_sparsity={mode!r}"])
+        )
+        c = prep.dynamic
+        assert c.cable.jacobian_sparsity == mode
+        x = _leg_state(prep) + 1e-3 * np.sin(np.arange(c.size))
+        xd = 0.01 * np.cos(np.arange(c.size))
+        J = c.create_jacobian()
+        c.ijacobian(0.3, x, xd, 10.0, J)
+        out[mode] = (dense(J), J.getInfo()["nz_used"])
+    (Jp, n_p), (Jb, n_b) = out["probed"], out["blocks"]
+    assert n_p < 0.6 * n_b
+    assert np.max(np.abs(Jp - Jb)) <= J_TOL * np.max(np.abs(Jb))
+    with pytest.raises(SceneError, match="time.jacobian_sparsity"):
+        load(CASES / "leg_D0_cyclic.toml", ["time.jacobian_sparsity='dense'"])

@@ -25,9 +25,22 @@ def _fill(extra: list[str]) -> tuple[int, int]:
     return int(pc.getFactorMatrix().getInfo()["nz_used"]), int(prep.integ.J.getInfo()["nz_used"])
 
 
-@pytest.mark.parametrize(
-    ("extra", "fills"), [([], False), (["time.petsc.pc_factor_mat_ordering_type='nd'"], True)]
-)
-def test_default_lu_ordering_leaves_no_fill_on_the_leg(extra, fills):
+BLOCKS = ["time.jacobian_sparsity='blocks'"]
+ND = ["time.petsc.pc_factor_mat_ordering_type='nd'"]
+
+
+@pytest.mark.parametrize(("extra", "fills"), [(BLOCKS, False), (BLOCKS + ND, True)])
+def test_default_lu_ordering_leaves_no_fill_in_the_blocks_sparsity(extra, fills):
     factor, matrix = _fill(extra)
     assert (factor > matrix) is fills, (factor, matrix)
+
+
+def test_the_probed_sparsity_factors_smaller_than_the_blocks_and_rcm_than_nd():
+    """With the stored entries those some state makes nonzero (the default), RCM fills a
+    little but its factors are smaller than nested dissection's and than the blocks'
+    matrix itself."""
+    rcm, matrix = _fill([])
+    nd, _ = _fill(ND)
+    _, blocks = _fill(BLOCKS)
+    assert matrix < rcm < nd
+    assert rcm < 0.8 * blocks, (rcm, blocks)
