@@ -512,7 +512,8 @@ class Integrator(KeptJacobian, DenseOutput):
         """Implicit types: the Newton iterations, the failed Newton solves and rejected
         steps (each one a step PETSc retried or the end of the run) and the Jacobians
         built (with the reasons, :meth:`_rebuild_reason`), recombined for a new shift and
-        kept, over the integrator's life; None for explicit types."""
+        kept, over the integrator's life, and the entries of the Jacobian's matrix and of
+        its LU factors; None for explicit types."""
         if self.explicit:
             return None
         ts = self.ts
@@ -524,7 +525,22 @@ class Integrator(KeptJacobian, DenseOutput):
             "jacobian_reuses": self.jacobian_reuses,
             "jacobian_reshifts": self.jacobian_reshifts,
             "jacobian_reasons": dict(self.jacobian_reasons),
+            **self._matrix_entries(),
         }
+
+    def _matrix_entries(self) -> dict:
+        """The entries the implicit Jacobian's matrix stores and its LU factors hold
+        (where PETSc's own LU factored it; docs/scenes.md ``time.jacobian_sparsity``)."""
+        out = {}
+        J = getattr(self, "J", None)
+        if J is not None:
+            out["jacobian_entries"] = int(J.getInfo()["nz_used"])
+        try:
+            F = self.ts.getSNES().getKSP().getPC().getFactorMatrix()
+            out["lu_factor_entries"] = int(F.getInfo()["nz_used"])
+        except PETSc.Error:  # not factored (yet), or not an LU
+            pass
+        return out
 
     @property
     def steps(self) -> int:

@@ -50,6 +50,10 @@ PARTS = {
 }
 
 
+#: the summary's counts of the Jacobian's stored entries and of its LU factors
+ENTRIES = ("jacobian_entries", "lu_factor_entries")
+
+
 def _instrument(totals: Counter, calls: Counter) -> list:
     """Wrap every part's callable; returns what :func:`_restore` puts back."""
     import importlib
@@ -102,6 +106,7 @@ def run_once(cfg: dict, period: float, extra: list[str] = ()) -> dict:
         "jacobians": (s.get("newton") or {}).get("jacobians"),
         "jacobian_reasons": (s.get("newton") or {}).get("jacobian_reasons"),
         "jacobian_reshifts": (s.get("newton") or {}).get("jacobian_reshifts"),
+        "matrix_entries": [(s.get("newton") or {}).get(k) for k in ENTRIES],
         "outputs": calls["recorder at the outputs"],
         "summary": {q: float(s[q]) for q in bt.QUANTITIES},
         "parts_s": parts,
@@ -134,6 +139,7 @@ def _medians(cfg: dict, period: float, runs: list[dict], extra: list[str]) -> di
         "jacobians": runs[0]["jacobians"],
         "jacobian_reasons": runs[0]["jacobian_reasons"],
         "jacobian_reshifts": runs[0]["jacobian_reshifts"],
+        "matrix_entries": runs[0]["matrix_entries"],
         "outputs": runs[0]["outputs"],
         "summary": runs[0]["summary"],
         "parts_s": med,
@@ -146,7 +152,10 @@ def markdown(res: dict) -> str:
     lines = [
         f"{res['label']}, T_p = {res['period']} s: stepping {cpu:.3f} s CPU, {res['steps']} "
         f"steps, {res['jacobians']} Jacobians built ({res.get('jacobian_reasons')}), "
-        f"{res.get('jacobian_reshifts')} recombined for a new shift, {n} outputs",
+        f"{res.get('jacobian_reshifts')} recombined for a new shift, {n} outputs; the "
+        "Jacobian's matrix stores {} entries, its LU factors {}".format(
+            *res.get("matrix_entries", (None, None))
+        ),
         "",
         "summary: " + ", ".join(f"{bt.LABELS[q]} {v:.6g}" for q, v in res["summary"].items()),
         "",
