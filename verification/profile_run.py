@@ -149,13 +149,12 @@ def _medians(cfg: dict, period: float, runs: list[dict], extra: list[str]) -> di
 
 def markdown(res: dict) -> str:
     cpu, n = res["stepping_cpu_s"], res["outputs"]
+    entries = res.get("matrix_entries") or (None, None)
     lines = [
         f"{res['label']}, T_p = {res['period']} s: stepping {cpu:.3f} s CPU, {res['steps']} "
         f"steps, {res['jacobians']} Jacobians built ({res.get('jacobian_reasons')}), "
         f"{res.get('jacobian_reshifts')} recombined for a new shift, {n} outputs; the "
-        "Jacobian's matrix stores {} entries, its LU factors {}".format(
-            *res.get("matrix_entries", (None, None))
-        ),
+        f"Jacobian's matrix stores {entries[0]} entries, its LU factors {entries[1]}",
         "",
         "summary: " + ", ".join(f"{bt.LABELS[q]} {v:.6g}" for q, v in res["summary"].items()),
         "",
