@@ -48,7 +48,8 @@ class Recorder:
     :class:`~fem_mooring.record_table.RecordTable` per output, written by one compiled
     call (:meth:`fem_mooring.output_row.OutputReadout.record`).
 
-    Attributes (views of the table over the recorded outputs):
+    Attributes (arrays gathered from the table over the recorded outputs, reused until
+    the next output; read, do not write):
         times: output times [s].  tension: per line, (n_t, 2) end tensions [N] at s = 0, L.
         tension_vector: per line, (n_t, 2, 3) end tension vectors T t [N] at s = 0, L
             (:func:`end_tension_vector`).

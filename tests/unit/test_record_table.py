@@ -8,8 +8,11 @@ import pytest
 from fem_mooring.record_table import RecordTable
 
 
-def _table(capacity: int = 2) -> RecordTable:
-    return RecordTable({"time": (), "v": (2, 3), "w": (4,)}, capacity=capacity)
+def _table(chunk_rows: int = 2) -> RecordTable:
+    tab = RecordTable({"time": (), "v": (2, 3), "w": (4,)})
+    assert tab.chunk_rows >= 16  # half a megabyte of rows, at least 16
+    tab.chunk_rows = chunk_rows  # small chunks: the test crosses many of them
+    return tab
 
 
 def _fill_row(tab: RecordTable, i: int) -> None:
@@ -20,11 +23,12 @@ def _fill_row(tab: RecordTable, i: int) -> None:
     tab.commit()
 
 
-def test_the_blocks_hold_their_rows_through_the_buffers_growth():
-    tab = _table(capacity=2)
+def test_the_blocks_hold_their_rows_across_the_chunks():
+    tab = _table(chunk_rows=2)
     assert tab.width == 1 + 6 + 4 and len(tab) == 0
-    for i in range(9):  # grows 2 -> 4 -> 8 -> 16
+    for i in range(9):  # 5 chunks of 2 rows
         _fill_row(tab, i)
+        assert tab.block("time").tolist() == list(range(i + 1))
     assert len(tab) == 9
     assert tab.block("time").tolist() == list(range(9))
     v = tab.block("v")
@@ -56,8 +60,12 @@ def test_fill_replaces_the_rows_and_trim_cuts_them():
     }
     tab.fill(data)
     assert len(tab) == n and np.array_equal(tab.block("time"), data["time"])
+    assert np.array_equal(tab.block("v"), data["v"])
+    _fill_row(tab, 7)  # appends after the filled rows
+    assert tab.block("time").tolist()[-1] == 7.0 and len(tab) == n + 1
     tab.trim(3)
     assert len(tab) == 3 and tab.block("v").shape == (3, 2, 3)
+    assert tab.block("time").tolist() == [0.0, 0.1, 0.2]
     tab.trim(10)  # never longer than what it holds
     assert len(tab) == 3
 
