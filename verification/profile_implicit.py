@@ -60,6 +60,7 @@ def profile(prep, x0, window: float) -> dict:
         saved.append((obj, attr, obj.__dict__.get(attr) if o != "linear" else getattr(obj, attr)))
         setattr(obj, attr, bi._Timed(getattr(obj, attr), acc[k]))
     integ.step_count = integ.jacobian_builds = 0
+    integ._jac_step = None  # the step count restarts: a kept Jacobian's age with it
     ev0 = bi._events()
     try:
         c0 = time.process_time()
