@@ -143,6 +143,7 @@ def motion(args):
     if args.period is None or args.period <= 0:
         raise SceneError("--period", "RESULTS needs the excitation period T_p [s], e.g. --period 5")
     traj = trajectory.from_results(args.results, last_periods=(args.cycles, args.period))
+    trajectory.check_buoy(args.results, args.buoy)
     if args.preroll:
         traj = trajectory.upright(traj, args.preroll)
     end = float(traj.time[-1])

@@ -27,7 +27,11 @@ def add_iterate(acts, common) -> None:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     a.add_argument("scene", type=Path, help="the leg's scene, e.g. cases/leg_D0_cyclic.toml")
-    a.add_argument("--buoy", default="D0", help="the scene's buoy, e.g. D2")
+    a.add_argument(
+        "--buoy",
+        default=None,
+        help="the scene's buoy (default: its first body's; must match it), e.g. D2",
+    )
     a.add_argument("--period", type=float, required=True, help="the scene's T_p [s], e.g. 5")
     a.add_argument("--cycles", type=float, default=3.0, help="periods imposed, e.g. 3")
     a.add_argument("--mesh", default="M1", help="mesh level, e.g. M2")
@@ -79,6 +83,28 @@ def _check_period(args) -> None:
         )
 
 
+def _check_buoy(args) -> None:
+    """--buoy (default: the scene's) must be the buoy of the scene's first body with its
+    --leg-set overrides: the leg runs that body, the CFD case meshes --buoy's geometry and
+    the coefficients scale from --buoy's DNV row, so a mismatch would mix two buoys."""
+    from ..errors import SceneError
+    from ..scene import load
+
+    bodies = load(args.scene, args.leg_set).bodies
+    if not bodies:
+        raise SceneError("scene", f"{args.scene}: cfd iterate needs a leg with a buoy body")
+    name = bodies[0].buoy
+    if args.buoy is None:
+        args.buoy = name
+    elif args.buoy != name:
+        raise SceneError(
+            "--buoy",
+            f"{args.buoy}, but the scene's body is buoy {name!r} with its --leg-set "
+            f"overrides: give --buoy {name}, or run that buoy with --leg-set "
+            f"bodies.0.buoy='{args.buoy}'",
+        )
+
+
 def run_iterate(args) -> int:
     """Carry out ``cfd iterate``; the exit code (2 bad input or no OpenFOAM, 3 a failure)."""
     from ..errors import SceneError
@@ -91,6 +117,7 @@ def run_iterate(args) -> int:
             "--cycles", f"at least 2 periods (one is the flow's start-up); got {args.cycles}"
         )
     _check_period(args)
+    _check_buoy(args)
     if not 0.0 <= args.preroll <= 100.0:
         raise SceneError("--preroll", f"in [0, 100] s (0: off); got {args.preroll:g}")
 

@@ -299,3 +299,33 @@ def transform_points(
     """Positions at sample k of points given at the start: ``c + d + Q (p - c)``."""
     c = np.asarray(centre, float)
     return c + traj.displacement[k] + (np.asarray(points, float) - c) @ traj.rotation[k].T
+
+
+def check_buoy(path: Path, buoy: str, body: str | None = None) -> None:
+    """Refuse a ``buoy`` (a name of :data:`buoy.geometry.NAMED_BUOYS`) whose diameter and
+    height are not those of the body in a ``results.h5`` (or its run directory): the CFD
+    case would mesh another cylinder around that body's motion."""
+    import h5py
+
+    from buoy.geometry import NAMED_BUOYS
+
+    path = Path(path)
+    path = path / "results.h5" if path.is_dir() else path
+    with h5py.File(path, "r") as f:
+        names = list(f.get("bodies", {}))
+        attrs = dict(f[f"bodies/{body or names[0]}"].attrs) if names else {}
+    if "diameter" not in attrs or buoy not in NAMED_BUOYS:
+        return  # no geometry recorded (older files) or an unknown name (refused elsewhere)
+    d, h = float(attrs["diameter"]), float(attrs["height"])
+
+    def same(c) -> bool:
+        return abs(c.diameter - d) <= 1e-9 * d and abs(c.height - h) <= 1e-9 * h
+
+    if same(NAMED_BUOYS[buoy]):
+        return
+    match = [n for n, c in NAMED_BUOYS.items() if same(c)]
+    hint = f"give --buoy {match[0]}" if match else "no named buoy has that geometry"
+    raise SceneError(
+        "--buoy",
+        f"{buoy}, but the body of {path} is a cylinder of D = {d:g} m, h = {h:g} m: {hint}",
+    )

@@ -591,6 +591,38 @@ def test_iterate_refuses_a_period_the_scene_does_not_have(tmp_path):
     assert "Traceback" not in r.stderr and not (tmp_path / "it").exists()
 
 
+def test_iterate_refuses_a_buoy_the_scene_does_not_run(tmp_path):
+    """--buoy D2 on the D0 leg would mesh D2 around D0's motion: refused, naming the
+    override that runs D2; with that override the check passes (and OpenFOAM's absence, or
+    the run, is what follows)."""
+    import subprocess
+    import sys
+
+    from fem_mooring.cfd import cli_iterate
+    from fem_mooring.errors import SceneError
+    from tests.helpers import CASES, cli_env
+
+    scene = str(CASES / "leg_D0_cyclic.toml")
+    cmd = [sys.executable, "-m", "fem_mooring", "cfd", "iterate", scene, "--buoy", "D2"]
+    cmd += ["--period", "5", "--out", str(tmp_path / "it")]
+    r = subprocess.run(cmd, capture_output=True, text=True, env=cli_env())
+    assert r.returncode == 2, r.stderr[-2000:]
+    assert "--buoy" in r.stderr and "bodies.0.buoy='D2'" in r.stderr
+    assert "Traceback" not in r.stderr and not (tmp_path / "it").exists()
+
+    class Args:
+        buoy, leg_set = None, []
+
+    Args.scene = scene
+    cli_iterate._check_buoy(Args)
+    assert Args.buoy == "D0"  # the default: the scene's
+    Args.buoy, Args.leg_set = "D2", ["bodies.0.buoy='D2'"]
+    cli_iterate._check_buoy(Args)
+    Args.leg_set = []
+    with pytest.raises(SceneError, match="--buoy"):
+        cli_iterate._check_buoy(Args)
+
+
 def test_the_upright_trajectory_carries_the_start_attitude_after_a_preroll():
     """A body mesh generated upright follows the same poses: after the pre-roll the
     rotation of the upright body is the original rotation times the start attitude, the
@@ -649,3 +681,22 @@ def test_the_scene_takes_the_scale_factors_a_cfd_iteration_needs():
     assert sc.bodies[0].scales["scale_cd2"] == pytest.approx(10.66)
     with pytest.raises(SceneError, match="scale_cd2"):
         load(CASES / "leg_D0_cyclic.toml", ["bodies.0.scale_cd2=101"])
+
+
+def test_a_results_body_of_another_buoy_is_refused(tmp_path):
+    """cfd run RESULTS --buoy must name the cylinder the results' body is: D2 around a D0
+    leg's motion is refused, naming the buoy that matches."""
+    import h5py
+
+    from buoy.geometry import D0
+    from fem_mooring.cfd import trajectory
+    from fem_mooring.errors import SceneError
+
+    path = tmp_path / "results.h5"
+    with h5py.File(path, "w") as f:
+        g = f.create_group("bodies/buoy")
+        g.attrs["diameter"], g.attrs["height"] = D0.diameter, D0.height
+    trajectory.check_buoy(path, "D0")
+    trajectory.check_buoy(tmp_path, "D0")  # the run directory
+    with pytest.raises(SceneError, match="--buoy.*give --buoy D0"):
+        trajectory.check_buoy(path, "D2")
