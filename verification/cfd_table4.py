@@ -55,6 +55,26 @@ def last_cfd(iteration: Path) -> tuple[dict, int]:
     return rec, int(rec["iterations"])
 
 
+def check_buoy(iteration: Path, k: int, buoy: str, leg_set: list[str]) -> None:
+    """--buoy must be the buoy of the iteration's legs and of the scene with --leg-set (the
+    runs compared must be of the buoy the reference is of)."""
+    from fem_mooring.cfd import trajectory
+    from fem_mooring.errors import SceneError
+    from fem_mooring.scene import load
+
+    name = load(SCENE, leg_set).bodies[0].buoy
+    try:
+        if name != buoy:
+            raise SceneError(
+                "--buoy",
+                f"{buoy}, but the scene with --leg-set runs buoy {name!r}: add --leg-set "
+                f"bodies.0.buoy='{buoy}'",
+            )
+        trajectory.check_buoy(Path(iteration) / f"it{k}" / "leg", buoy)
+    except SceneError as exc:
+        raise SystemExit(f"error: {exc}") from None
+
+
 def ind_fit(iteration: Path, k: int, period: float, cycles: int, preroll: float) -> dict:
     """The ``ind`` inverse model on iteration k's CFD loads, with the window and the moment
     reference the iteration's ``quad`` fit used (``cfd iterate``)."""
@@ -101,6 +121,7 @@ def study(a) -> dict:
     from fem_mooring.timeseries import read
 
     rec, k = last_cfd(a.iteration)
+    check_buoy(a.iteration, k, a.buoy, a.leg_set)
     fits = ind_fit(a.iteration, k, a.period, a.cycles, a.preroll)
     out = {"iteration": str(a.iteration), "period": a.period, "fits": fits, "rows": {}}
     recs = {}

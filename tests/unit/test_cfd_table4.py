@@ -71,3 +71,25 @@ def test_the_ind_inverse_model_recovers_its_coefficients_from_cfd_like_loads(tmp
     }
     assert np.allclose(got["ind"], c, rtol=1e-6)
     assert not np.allclose(got["quad"], c, rtol=1e-3)
+
+
+def test_a_buoy_the_legs_do_not_run_is_refused(tmp_path):
+    """--buoy D2 against the D0 scene, or against legs of D0, ends in one message."""
+    import h5py
+
+    from buoy.geometry import D0, D2
+
+    leg = tmp_path / "it2" / "leg"
+    leg.mkdir(parents=True)
+    with h5py.File(leg / "results.h5", "w") as f:
+        g = f.create_group("bodies/buoy")
+        g.attrs["diameter"], g.attrs["height"] = D0.diameter, D0.height
+    t4.check_buoy(tmp_path, 2, "D0", [])
+    with pytest.raises(SystemExit, match="bodies.0.buoy='D2'"):
+        t4.check_buoy(tmp_path, 2, "D2", [])
+    with pytest.raises(SystemExit, match="give --buoy D0"):
+        t4.check_buoy(tmp_path, 2, "D2", ["bodies.0.buoy='D2'"])
+    with h5py.File(leg / "results.h5", "w") as f:
+        g = f.create_group("bodies/buoy")
+        g.attrs["diameter"], g.attrs["height"] = D2.diameter, D2.height
+    t4.check_buoy(tmp_path, 2, "D2", ["bodies.0.buoy='D2'"])
