@@ -2,7 +2,8 @@
 
 The box is centred on the body's start position, the body's centre at the origin. Along
 x (the leg's plane, the surge direction) it extends ``amplitude + upstream D`` either side;
-along y and z ``lateral D`` (docs/cfd.md gives the sizes and the blockage). The whole mesh
+along y ``lateral D`` and along z ``lateral max(D, h/2)`` (docs/cfd.md gives the sizes and
+the blockage). The whole mesh
 follows the body, so these distances hold at every time.
 
 The prismatic layers on the body are sized for the motion (:func:`layer_spec`): the first
@@ -66,7 +67,10 @@ def domain(opts: CaseOptions) -> Domain:
     """The box for the options (sizes in diameters D of the buoy, paper Table 2)."""
     cyl, lv = opts.cylinder, opts.level
     d, rim = cyl.diameter, reach(cyl)
-    half = np.array([opts.amplitude + opts.upstream * d, opts.lateral * d, opts.lateral * d])
+    # vertically the body reaches h/2 from its centre: a slender buoy (D2, h = 3.9 D) gets
+    # a box as tall as its height asks (D0, h/2 < D, keeps lateral D)
+    up = max(d, 0.5 * cyl.height)
+    half = np.array([opts.amplitude + opts.upstream * d, opts.lateral * d, opts.lateral * up])
     cells = tuple(max(2, int(math.ceil(2 * h / lv.cell))) for h in half)
     half = 0.5 * lv.cell * np.array(cells)  # cubic background cells
     region = np.array([opts.amplitude + rim + d, rim + 0.5 * d, rim + 0.5 * d])

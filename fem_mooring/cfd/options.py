@@ -76,7 +76,8 @@ class CaseOptions:
         rho: water density [kg/m^3] (the ``forces`` object's ``rhoInf``).
         nu: kinematic viscosity [m^2/s].
         upstream: free length on either side of the swept zone along x, in diameters [-].
-        lateral: half-width of the box along y and z, in diameters [-].
+        lateral: half-width of the box along y, in diameters, and along z, in the larger
+            of the diameter and the half-height [-].
         n_outer: PIMPLE outer correctors per step [-].
         layer_expansion: growth ratio of the prismatic layers [-].
         speed: largest speed of a point of the body along the motion [m/s]; with ``yplus``

@@ -110,6 +110,19 @@ def test_the_domain_is_sized_from_the_motion_and_the_body(level):
     assert dom.blockage(d * opts.cylinder.height) < 0.02
 
 
+def test_a_slender_buoys_box_is_as_tall_as_its_height_asks():
+    """D2 (h = 3.9 D): the box reaches 4.5 h/2 vertically, not 4.5 D (blockage 4.8 % →
+    2.5 % on M1); D0 (h/2 < D) keeps 4.5 D."""
+    d2 = CaseOptions(buoy="D2", mesh="M1", amplitude=1.5)
+    dom = mesh.domain(d2)
+    cyl = d2.cylinder
+    assert dom.upper[2] >= 4.5 * 0.5 * cyl.height > 4.5 * cyl.diameter
+    assert dom.upper[1] < 4.5 * cyl.diameter + MESH_LEVELS["M1"].cell
+    assert dom.blockage(cyl.diameter * cyl.height) < 0.03
+    d0 = CaseOptions(buoy="D0", mesh="M1", amplitude=1.5)
+    assert mesh.domain(d0).upper[2] < 4.5 * d0.cylinder.diameter + MESH_LEVELS["M1"].cell
+
+
 def test_the_skin_friction_is_the_turbulent_flat_plates():
     """Schlichting's fit against the 1/7-power law c_f = 0.027 Re^(-1/7) (F. M. White,
     *Fluid Mechanics*, the turbulent flat plate), two independent estimates of the same
