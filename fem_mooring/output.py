@@ -43,6 +43,16 @@ def _atomic(path: Path, write, sync: bool = False) -> None:
         raise
 
 
+#: the recorder's per-line series: name in ``arrays()`` and the table, whether per end
+LINE_SERIES = {
+    "tension": True,
+    "tension_vector": True,
+    "position": False,
+    "velocity": False,
+    "strain": False,
+}
+
+
 class Recorder:
     """Collects time series at output times, one row of a
     :class:`~fem_mooring.record_table.RecordTable` per output, written by one compiled
@@ -115,25 +125,11 @@ class Recorder:
             return [a[:, 2 * k : 2 * k + 2] for k in range(len(self._sizes))]
         return [a[:, i:j] for i, j in zip(self._cuts[:-1], self._cuts[1:])]
 
-    @property
-    def tension(self) -> list[np.ndarray]:
-        return self._per_line("tension", True)
-
-    @property
-    def tension_vector(self) -> list[np.ndarray]:
-        return self._per_line("tension_vector", True)
-
-    @property
-    def positions(self) -> list[np.ndarray]:
-        return self._per_line("position", False)
-
-    @property
-    def velocities(self) -> list[np.ndarray]:
-        return self._per_line("velocity", False)
-
-    @property
-    def strain(self) -> list[np.ndarray]:
-        return self._per_line("strain", False)
+    tension = property(lambda self: self._per_line("tension", True))
+    tension_vector = property(lambda self: self._per_line("tension_vector", True))
+    positions = property(lambda self: self._per_line("position", False))
+    velocities = property(lambda self: self._per_line("velocity", False))
+    strain = property(lambda self: self._per_line("strain", False))
 
     @property
     def body_states(self) -> list[np.ndarray]:
@@ -153,15 +149,9 @@ class Recorder:
         ``body_force/<i>`` (body index i)."""
         n = len(self.table) if n is None else min(n, len(self.table))
         out = {"time": np.array(self.times[:n])}
-        for k in range(len(self._sizes)):
-            for name, data in (
-                ("tension", self.tension),
-                ("tension_vector", self.tension_vector),
-                ("position", self.positions),
-                ("velocity", self.velocities),
-                ("strain", self.strain),
-            ):
-                out[f"{name}/{k}"] = np.array(data[k][:n])
+        for name, ends in LINE_SERIES.items():
+            for k, data in enumerate(self._per_line(name, ends)):
+                out[f"{name}/{k}"] = np.array(data[:n])
         for i in range(self.n_bodies):
             out[f"body/{i}"] = np.array(self.body_states[i][:n])
             out[f"body_force/{i}"] = np.array(self.body_forces[i][:n])
@@ -189,14 +179,9 @@ class Recorder:
                 axis=1,
             )
 
-        data = {
-            "time": arrays["time"],
-            "tension": cat("tension", (2,)),
-            "tension_vector": cat("tension_vector", (2, 3)),
-            "position": cat("position", (-1, 3)),
-            "velocity": cat("velocity", (-1, 3)),
-            "strain": cat("strain", (-1,)),
-        }
+        data = {"time": arrays["time"]}
+        for name, ends in LINE_SERIES.items():  # per line: 2 ends or its nodes, then the rest
+            data[name] = cat(name, (2 if ends else -1, *self.table.shapes[name][1:]))
         if self.n_bodies:
             data["body"] = np.stack([arrays[f"body/{i}"] for i in range(self.n_bodies)], 1)
             nan = [np.full((n, m, 3), np.nan) for m in self._att]  # older checkpoints
