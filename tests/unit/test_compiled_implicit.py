@@ -112,10 +112,16 @@ def test_compiled_jacobian_with_a_static_balance_and_the_shift():
 
 
 @compiled_only
-def test_petsc_refactors_the_shared_values():
+@pytest.mark.parametrize("sparsity", ["blocks", "probed"])
+def test_petsc_refactors_the_shared_values(sparsity):
     """The matrix shares its CSR values with the backend: a new Jacobian reaches PETSc and
-    the LU solve through the same KSP changes with it (the state advances)."""
+    the LU solve through the same KSP changes with it (the state advances). On the blocks'
+    sparsity the residual is within 1e-10 of |b| (as before the probed sparsity); on both
+    the normwise backward error |A y − b| / (|A| |y|) is below 1e-16 (this J's condition
+    number is ~1e8, and the probed pattern's elimination order leaves a residual of ~1e-9
+    |b|, backward stable all the same: measured 6e-18)."""
     s = CableSystem([_line({"gravity": {}}, VISCO)], degree=2)
+    s.jacobian_sparsity = sparsity
     assert s.implicit_backend.name == "compiled"
     x = _state(s, seed=6)
     xdot = np.zeros(s.size)
@@ -131,10 +137,10 @@ def test_petsc_refactors_the_shared_values():
         ksp.setOperators(A)  # what SNES does after every Jacobian
         ksp.solve(b, y)
         Ad, yv = dense(A), y.getArray()
-        # the LU solve is backward stable: the residual is round-off of |A| |y| (this J's
-        # condition number is ~1e8, so |A| |y| is ~1e8 |b|)
+        if sparsity == "blocks":
+            assert np.allclose(Ad @ yv, b.getArray(), rtol=1e-10, atol=0.0)
         res = np.max(np.abs(Ad @ yv - b.getArray()))
-        assert res <= 1e-15 * np.max(np.sum(np.abs(Ad), axis=1)) * np.max(np.abs(yv))
+        assert res <= 1e-16 * np.max(np.sum(np.abs(Ad), axis=1)) * np.max(np.abs(yv))
         sols.append(y.getArray().copy())
     assert _rel(sols[0], sols[1]) > 1e-3
 
