@@ -209,9 +209,9 @@ class OutputReadout:
         not usable), with the bodies' attachment velocities as the holders' velocities."""
         d, s, nc = self.d, self.d.system, self.nc
         d.refresh_damping()
-        usable = self.n_bodies > 0 and ck.finite(x[nc:]) if self.python_bodies else True
-        if usable and self.python_bodies:
-            usable = self._python_kinematics(x)
+        usable = True  # compiled bodies: record_row checks their states itself
+        if self.python_bodies:
+            usable = ck.finite(x[nc:]) and self._python_kinematics(x)
         usable = self.record_func(
             x, row, lay, nc, self._Xd, d.cells, d.weights, d.end_line, d.normal, d.xi,
             d.coef, d.ncoef, d.kref, d.gamma0, float(s.slack_ramp), self._vb, d.kind,
