@@ -171,7 +171,15 @@ def options(args, traj, end: float, max_dt: float):
         values[key.strip()] = val.strip()
     from .mesh import with_motion_speed
 
-    return with_motion_speed(CaseOptions.from_mapping(values), traj, given="speed" in values)
+    opts = CaseOptions.from_mapping(values)
+    if opts.amplitude < traj.amplitude * (1 - 1e-9):
+        # the box and its refined zone are sized from it: the body must stay inside them
+        raise SceneError(
+            "cfd.amplitude",
+            f"at least the motion's largest displacement, {traj.amplitude:.4g} m; got "
+            f"{opts.amplitude:g} m (a larger value keeps one mesh for several motions)",
+        )
+    return with_motion_speed(opts, traj, given="speed" in values)
 
 
 def run(args) -> int:

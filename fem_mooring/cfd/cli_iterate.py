@@ -65,6 +65,14 @@ def add_iterate(acts, common) -> None:
         help="mesh the body upright and turn it to the motion's start attitude over this "
         "many seconds before the motion [s], e.g. 1 (0: mesh at the start attitude)",
     )
+    a.add_argument(
+        "--start",
+        action="append",
+        default=[],
+        metavar="COEFF=VALUE",
+        help="a coefficient of the first iteration in place of DNV's (C_M1, C_M2, C_D1 or "
+        "C_D2), e.g. --start C_D2=13.1 (repeatable; a recorded study must have started so)",
+    )
     a.add_argument("--out", type=Path, required=True, help="the study folder, e.g. results/cfd/it")
     a.add_argument("--nice", type=int, default=10, help="niceness of the OpenFOAM tools, e.g. 10")
 
@@ -105,6 +113,26 @@ def _check_buoy(args) -> None:
         )
 
 
+def _start(items: list[str]) -> dict[str, float] | None:
+    """The ``--start COEFF=VALUE`` pairs as a mapping (None when none is given)."""
+    from ..errors import SceneError
+    from .iterate import start_coefficients
+
+    if not items:
+        return None
+    given = {}
+    for item in items:
+        key, sep, val = item.partition("=")
+        try:
+            given[key.strip()] = float(val)
+        except ValueError:
+            sep = ""
+        if not sep:
+            raise SceneError("--start", f"must be COEFF=VALUE, e.g. C_D2=13.1; got {item!r}")
+    start_coefficients("D0", given)  # the keys and values, before anything runs
+    return given
+
+
 def run_iterate(args) -> int:
     """Carry out ``cfd iterate``; the exit code (2 bad input or no OpenFOAM, 3 a failure)."""
     from ..errors import SceneError
@@ -118,6 +146,7 @@ def run_iterate(args) -> int:
         )
     _check_period(args)
     _check_buoy(args)
+    start = _start(args.start)
     if not 0.0 <= args.preroll <= 100.0:
         raise SceneError("--preroll", f"in [0, 100] s (0: off); got {args.preroll:g}")
 
@@ -150,6 +179,7 @@ def run_iterate(args) -> int:
             max_iter=args.max_iter,
             relax=args.relax,
             leg_sets=args.leg_set,
+            start=start,
         )
     except foam.FoamMissing as exc:
         print(f"fem-mooring: error: {exc}", file=sys.stderr)

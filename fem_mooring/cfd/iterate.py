@@ -1,9 +1,10 @@
 """The loosely coupled iteration of the leg and the CFD reference (docs/cfd.md).
 
-(a) run the leg with the current coefficients (quad model; DNV's to start); (b) impose the
-buoy's last periods in OpenFOAM and record the loads; (c) identify C_M1, C_M2, C_D1, C_D2
-from the CFD loads on that motion (:func:`inverse.identify_cfd`, Eqs. 30-36); (d) rerun the
-leg with them; repeat until no coefficient changes by more than ``tol`` (relative).
+(a) run the leg with the current coefficients (quad model; DNV's to start, or given
+ones); (b) impose the buoy's last periods in OpenFOAM and record the loads; (c) identify
+C_M1, C_M2, C_D1, C_D2 from the CFD loads on that motion (:func:`inverse.identify_cfd`,
+Eqs. 30-36); (d) rerun the leg with them; repeat until no coefficient changes by more
+than ``tol`` (relative).
 With ``relax`` = ω < 1 the next coefficients are under-relaxed, C_in + ω (C_out − C_in)
 (a fixed point of the plain iteration is one of the relaxed iteration too).
 Each step is resumable: a complete leg run is kept, a CFD run resumes from its latest time,
@@ -14,6 +15,7 @@ taken as done, so a rerun with another ω relaxes only the iterations still to c
 from __future__ import annotations
 
 import json
+import math
 import subprocess
 import sys
 from collections.abc import Callable
@@ -63,13 +65,39 @@ def _next_in(row: dict) -> dict[str, float]:
     return {c: a[c] + w * (b[c] - a[c]) for c in SCALE_KEYS}
 
 
-def _history(out: Path, buoy: str, relax: float) -> tuple[dict[str, float], list[dict]]:
+def start_coefficients(buoy: str, given: dict[str, float] | None) -> dict[str, float]:
+    """The coefficients of the first iteration: DNV's (Table 3), with ``given`` ones instead.
+
+    A fixed point does not depend on where the iteration starts; a start near it (e.g. an
+    earlier study's last fit) saves CFD runs.  Each value must be positive and finite.
+    """
+    start = dnv(buoy)
+    for k, v in (given or {}).items():
+        if k not in SCALE_KEYS:
+            raise SceneError("--start", f"{k!r} is not one of {', '.join(SCALE_KEYS)}")
+        if not (isinstance(v, int | float) and math.isfinite(v) and v > 0):
+            raise SceneError("--start", f"{k} must be a positive number; got {v!r}")
+        start[k] = float(v)
+    return start
+
+
+def _history(
+    out: Path, buoy: str, relax: float, start: dict[str, float] | None = None
+) -> tuple[dict[str, float], list[dict]]:
     """The recorded rows of ``iterations.json`` and the coefficients into the next one."""
     f = out / "iterations.json"
     rows = json.loads(f.read_text())["rows"] if f.exists() else []
+    first = start_coefficients(buoy, start)
+    if rows and start is not None:
+        old = rows[0]["coefficients_in"]
+        if any(abs(old[c] - first[c]) > 1e-12 * abs(first[c]) for c in SCALE_KEYS):
+            raise SceneError(
+                "--start",
+                f"{out} started from {old}, not {first}: give a new --out, or the same start",
+            )
     if rows:
         rows[-1]["relax"] = relax  # the step out of the last row is this call's (pinned below)
-    return (_next_in(rows[-1]) if rows else dnv(buoy)), rows
+    return (_next_in(rows[-1]) if rows else first), rows
 
 
 def _pin(folder: Path, coefficients: dict[str, float]) -> None:
@@ -99,6 +127,7 @@ def iterate(
     max_iter: int = 5,
     relax: float = 1.0,
     leg_sets: list[str] = (),
+    start: dict[str, float] | None = None,
 ) -> dict:
     """Iterate (a)-(d) to a fixed point of the coefficients.
 
@@ -111,6 +140,9 @@ def iterate(
         relax: under-relaxation ω in (0, 1] of the coefficients carried forward [-].
         leg_sets: scene overrides of every leg run (e.g. ``lines.line2.end.period=4``),
             before the coefficients' scale factors.
+        start: coefficients of the first iteration in place of DNV's (any subset of
+            C_M1, C_M2, C_D1, C_D2; :func:`start_coefficients`); a recorded study must
+            have started from them.
     Returns:
         ``{"converged", "iterations", "coefficients", "rows"}`` (also ``iterations.json``).
     """
@@ -122,7 +154,7 @@ def iterate(
         raise SceneError("--relax", f"an under-relaxation in (0, 1] needed; got {relax}")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    current, rows = _history(out, buoy, relax)
+    current, rows = _history(out, buoy, relax, start)
     result = {"converged": False, "iterations": len(rows), "coefficients": current, "rows": rows}
     if rows and rows[-1]["change"] < tol:
         result.update(converged=True, coefficients=rows[-1]["coefficients_out"])

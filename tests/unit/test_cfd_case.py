@@ -713,3 +713,66 @@ def test_a_results_body_of_another_buoy_is_refused(tmp_path):
     trajectory.check_buoy(tmp_path, "D0")  # the run directory
     with pytest.raises(SceneError, match="--buoy.*give --buoy D0"):
         trajectory.check_buoy(path, "D2")
+
+
+def test_a_given_amplitude_and_speed_keep_one_mesh_for_two_motions(tmp_path):
+    """Two motions of different sizes, both meshed upright (pre-roll), with the amplitude
+    and the layers' design speed given: the same box, snappyHexMesh dictionary and body
+    surface, so an iteration's coefficients change without its mesh.  An amplitude below
+    a motion's own is refused (the body would leave its refined zone)."""
+    from types import SimpleNamespace
+
+    from fem_mooring.cfd import cli
+
+    rng = np.random.default_rng(7)
+    files = ("system/blockMeshDict", "system/snappyHexMeshDict", "constant/triSurface/buoy.stl")
+    got, auto = [], []
+    for k, amp in enumerate((0.6, 1.1)):
+        t = np.linspace(0.0, 10.0, 201)
+        disp = np.stack([amp * np.sin(t), 0 * t, 0.1 * amp * (1 - np.cos(t))], axis=1)
+        rot = np.array([trajectory.from_euler_xyz((0.0, 0.2 * amp * np.sin(x), 0.0)) for x in t])
+        a0 = trajectory.from_euler_xyz(tuple(rng.uniform(-0.2, 0.2, 3)))
+        traj = trajectory.upright(trajectory.Trajectory(t, disp, rot, a0, start=30.0), 1.0)
+        args = SimpleNamespace(buoy="D2", mesh="M1", set=["amplitude=1.5", "speed=2.5"])
+        opts = cli.options(args, traj, float(traj.time[-1]), 0.035)
+        assert opts.amplitude == 1.5 and opts.speed == 2.5
+        case.write_case(tmp_path / f"c{k}", opts, traj)
+        got.append([(tmp_path / f"c{k}" / f).read_text() for f in files])
+        auto.append(cli.options(SimpleNamespace(buoy="D2", mesh="M1", set=[]), traj, 10.0, 0.035))
+    assert got[0] == got[1]
+    assert auto[0].amplitude < auto[1].amplitude and auto[0].speed < auto[1].speed
+    small = SimpleNamespace(buoy="D2", mesh="M1", set=["amplitude=1.0"])
+    with pytest.raises(SceneError, match="cfd.amplitude: at least the motion's"):
+        cli.options(small, traj, 10.0, 0.035)
+
+
+def test_an_iteration_starts_from_given_coefficients_and_keeps_to_them(tmp_path):
+    """--start replaces DNV's coefficients of the first iteration (the rest stay DNV's); a
+    recorded study resumes with the same start and refuses another; bad pairs are refused
+    by the command line before anything runs."""
+    from fem_mooring.cfd import cli_iterate, iterate
+
+    target = {"C_M1": 0.66, "C_M2": 0.57, "C_D1": 0.73, "C_D2": 1.2}
+    seen = []
+    leg, cfd = _reflecting(iterate, target, seen)
+    out = tmp_path / "it"
+    start = {"C_D2": 1.5, "C_M1": 0.7}
+    res = iterate.iterate(
+        tmp_path / "l.toml", out, buoy="D0", cfd=cfd, leg=leg, max_iter=1, start=start
+    )
+    first = res["rows"][0]["coefficients_in"]
+    assert first == pytest.approx({**iterate.dnv("D0"), **start})
+    assert float(seen[0]["bodies.0.scale_cd2"]) == pytest.approx(1.5 / iterate.dnv("D0")["C_D2"])
+    again = iterate.iterate(
+        tmp_path / "l.toml", out, buoy="D0", cfd=cfd, leg=leg, max_iter=2, start=start
+    )
+    assert again["iterations"] == 2 and len(seen) == 2
+    with pytest.raises(SceneError, match="--start: .* started from"):
+        iterate.iterate(
+            tmp_path / "l.toml", out, buoy="D0", cfd=cfd, leg=leg, max_iter=3, start={"C_D2": 2.0}
+        )
+    for bad in (["C_D3=1"], ["C_D2=-1"], ["C_D2"], ["C_D2=x"]):
+        with pytest.raises(SceneError, match="--start"):
+            cli_iterate._start(bad)
+    assert cli_iterate._start([]) is None
+    assert cli_iterate._start(["C_D2=13.1", "C_M1=0.735"]) == {"C_D2": 13.1, "C_M1": 0.735}
