@@ -10,7 +10,8 @@ the same period with:
 
 - ``quad`` and ``ind`` with DNV's coefficients (Table 3, D^DNV);
 - ``quad`` with the first iteration's coefficients (the inverse model on the CFD loads of
-  the DNV leg's motion: one CFD run, no iteration);
+  the DNV leg's motion: one CFD run, no iteration; of the start's motion for a study begun
+  with ``cfd iterate --start``, whose start is then a row of its own);
 - ``ind`` with the ``ind`` inverse model on the last iteration's CFD loads (the same data
   as the converged coefficients, the other drag model);
 - ``quad`` and ``ind`` with the paper's Table 3 coefficients (its CFD-identified means).
@@ -99,10 +100,17 @@ def rows(rec: dict, fits: dict, buoy: str) -> dict[str, tuple[str, dict]]:
     coef = {m: {k: float(fits[m]["coefficients"][k]) for k in KEYS} for m in fits}
     first = {k: float(rec["rows"][0]["coefficients_out"][k]) for k in KEYS}
     table3 = {m: dict(zip(KEYS, TABLE3[buoy, m], strict=True)) for m in ("quad", "ind")}
+    ref = dnv(buoy)
+    start = rec["rows"][0].get("coefficients_in") or ref
+    start = {k: float(start[k]) for k in KEYS}
+    # a study begun with `cfd iterate --start`: its start is a row (its first fit is then
+    # the CFD run on the start's motion, not on the DNV leg's)
+    given = any(abs(start[k] - ref[k]) > 1e-12 * abs(ref[k]) for k in KEYS)
     return {
         "reference": ("quad", {k: float(rec["coefficients"][k]) for k in KEYS}),
-        "quad DNV": ("quad", dnv(buoy)),
-        "ind DNV": ("ind", dnv(buoy)),
+        "quad DNV": ("quad", ref),
+        "ind DNV": ("ind", ref),
+        **({"quad, the iteration's start": ("quad", start)} if given else {}),
         "quad, first iteration": ("quad", first),
         "ind, inverse model on the last CFD loads": ("ind", coef["ind"]),
         "quad, paper Table 3": ("quad", table3["quad"]),

@@ -36,6 +36,15 @@ def test_the_rows_are_the_converged_reference_and_the_compared_coefficients():
     assert rows["quad, paper Table 3"][1] == dict(zip(KEYS, (0.66, 0.57, 0.73, 6.5), strict=True))
     assert rows["ind, paper Table 3"][0] == "ind"
     assert len({t4.folder(n) for n in rows}) == len(rows)
+    assert "quad, the iteration's start" not in rows  # begun from DNV's (unrecorded here)
+    rec = _record()
+    rec["rows"][0]["coefficients_in"] = dnv("D0")
+    assert "quad, the iteration's start" not in t4.rows(rec, fits, "D0")
+    start = dict(zip(KEYS, (0.7, 0.6, 0.8, 9.0), strict=True))
+    rec["rows"][0]["coefficients_in"] = start  # begun with cfd iterate --start
+    given = t4.rows(rec, fits, "D0")
+    assert given["quad, the iteration's start"] == ("quad", start)
+    assert len({t4.folder(n) for n in given}) == len(given) == len(rows) + 1
 
 
 def test_an_unconverged_or_missing_iteration_is_refused(tmp_path):
