@@ -6,6 +6,10 @@ the drag coefficient of the finite cylinder in cross flow.
 
     .venv/bin/python -m verification.cfd_study surge --meshes M1,M2,M3 --out results/cfd
     .venv/bin/python -m verification.cfd_study drag --meshes M1,M2 --out results/cfd
+    .venv/bin/python -m verification.cfd_study drag --meshes M1,M2 --turbulence realizableKE
+
+``--turbulence realizableKE`` runs the paper's model (its Section 2.5) in place of k-omega
+SST; its runs go to ``OUT/<study>_<mesh>_realizableKE`` and ``OUT/<study>_realizableKE.json``.
 """
 
 from __future__ import annotations
@@ -17,7 +21,7 @@ from pathlib import Path
 
 from fem_mooring.cfd import coefficients, driver, results
 from fem_mooring.cfd.mesh import with_motion_speed
-from fem_mooring.cfd.options import CaseOptions
+from fem_mooring.cfd.options import TURBULENCE_MODELS, CaseOptions
 from fem_mooring.cfd.trajectory import sinusoid, towing
 
 
@@ -30,6 +34,7 @@ def surge(
     cycles: float = 4.0,
     fit_cycles: float = 2.0,
     buoy: str = "D0",
+    turbulence: str = "kOmegaSST",
     nice: int = 10,
     progress: bool = True,
 ) -> dict:
@@ -43,6 +48,7 @@ def surge(
         end_time=t_end,
         max_dt=period / 200,
         write_interval=period / 2,
+        turbulence=turbulence,
     )
     opts = with_motion_speed(opts, traj)
     s = driver.execute(
@@ -68,6 +74,7 @@ def drag(
     speed: float = 0.05,
     flow_times: float = 20.0,
     buoy: str = "D0",
+    turbulence: str = "kOmegaSST",
     nice: int = 10,
     progress: bool = True,
 ) -> dict:
@@ -86,6 +93,7 @@ def drag(
         end_time=duration,
         max_dt=0.02 * unit,
         write_interval=duration / 4,
+        turbulence=turbulence,
     )
     opts = with_motion_speed(opts, traj)
     s = driver.execute(out, opts, traj, nice=nice, progress=progress)
@@ -110,12 +118,20 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--meshes", default="M1", help="comma-separated mesh levels, e.g. M1,M2,M3")
     p.add_argument("--out", type=Path, default=Path("results/cfd"))
     p.add_argument("--json", type=Path, default=None, help="the table (default OUT/STUDY.json)")
+    p.add_argument(
+        "--turbulence",
+        default="kOmegaSST",
+        choices=sorted(TURBULENCE_MODELS),
+        help="the RANS model (realizableKE: the paper's)",
+    )
     p.add_argument("--quiet", action="store_true")
     a = p.parse_args(argv)
+    tag = "" if a.turbulence == "kOmegaSST" else f"_{a.turbulence}"
     rows = []
     for m in a.meshes.split(","):
         run = surge if a.study == "surge" else drag
-        rows.append(run(m, a.out / f"{a.study}_{m}", progress=not a.quiet))
+        folder = a.out / f"{a.study}_{m}{tag}"
+        rows.append(run(m, folder, turbulence=a.turbulence, progress=not a.quiet))
         r = rows[-1]
         key = (
             f"C_M {r['fit']['c_m']:.3f}  C_D {r['fit']['c_d']:.3f}"
@@ -128,7 +144,7 @@ def main(argv: list[str] | None = None) -> int:
             f"pimpleFoam {pf['wall_s']:.0f} s wall, {pf['cpu_s']:.0f} s CPU",
             flush=True,
         )
-    path = a.json or a.out / f"{a.study}.json"
+    path = a.json or a.out / f"{a.study}{tag}.json"
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(rows, indent=1) + "\n")
     return 0

@@ -2,8 +2,9 @@
 
 pimpleFoam on a ``dynamicMotionSolverFvMesh`` with the ``solidBody`` motion solver and
 ``tabulated6DoFMotion`` (the whole mesh moves with the body), k-omega SST with wall
-functions, a ``forces`` object on the body patch and a ``yPlus`` object. The initial fields
-go to ``0.orig`` and are copied to ``0`` once the mesh is built.
+functions or the paper's realizable k-epsilon (``turbulence``), a ``forces`` object on
+the body patch and a ``yPlus`` object. The initial fields go to ``0.orig`` and are copied
+to ``0`` once the mesh is built.
 """
 
 from __future__ import annotations
@@ -63,7 +64,7 @@ def write_case(case: Path, opts: CaseOptions, traj: Trajectory) -> dict:
         case / "constant" / "turbulenceProperties",
         {
             "simulationType": "RAS",
-            "RAS": {"RASModel": "kOmegaSST", "turbulence": True, "printCoeffs": True},
+            "RAS": {"RASModel": opts.turbulence, "turbulence": True, "printCoeffs": True},
         },
     )
     write_fields(case / "0.orig", opts, _speed(traj))
@@ -141,6 +142,7 @@ FV_SCHEMES = {
         "div(phi,U)": "Gauss linearUpwind grad(U)",
         "div(phi,k)": "Gauss limitedLinear 1",
         "div(phi,omega)": "Gauss limitedLinear 1",
+        "div(phi,epsilon)": "Gauss limitedLinear 1",
         "div((nuEff*dev2(T(grad(U)))))": "Gauss linear",
     },
     "laplacianSchemes": {"default": "Gauss linear limited corrected 0.5"},
@@ -160,7 +162,7 @@ DYNAMIC_MESH = {
 
 
 def fv_solution(opts: CaseOptions) -> dict:
-    """``system/fvSolution``: GAMG for p, smooth solvers for U, k, omega; PIMPLE."""
+    """``system/fvSolution``: GAMG for p, smooth solvers for U, k, omega or epsilon; PIMPLE."""
     smooth = {
         "solver": "smoothSolver",
         "smoother": "symGaussSeidel",
@@ -177,8 +179,8 @@ def fv_solution(opts: CaseOptions) -> dict:
             },
             "p": {"solver": "GAMG", "smoother": "GaussSeidel", "tolerance": 1e-7, "relTol": 0.01},
             "pFinal": {"solver": "GAMG", "smoother": "GaussSeidel", "tolerance": 1e-7, "relTol": 0},
-            '"(U|k|omega)"': smooth,
-            '"(U|k|omega)Final"': {**smooth, "relTol": 0},
+            '"(U|k|omega|epsilon)"': smooth,
+            '"(U|k|omega|epsilon)Final"': {**smooth, "relTol": 0},
         },
         "PIMPLE": {
             "momentumPredictor": True,
@@ -193,9 +195,16 @@ def fv_solution(opts: CaseOptions) -> dict:
 
 
 def write_fields(folder: Path, opts: CaseOptions, speed: float) -> None:
-    """Initial and boundary fields U, p, k, omega, nut (water at rest, far field open)."""
+    """Initial and boundary fields U, p, k, omega or epsilon, nut (water at rest, far field
+    open); the turbulence at ``INTENSITY`` of ``speed`` and a length of ``LENGTH_FRACTION``
+    D: k = 3/2 (I U)^2, omega = k^(1/2) / (C_mu^(1/4) l), epsilon = C_mu^(3/4) k^(3/2) / l."""
+    from .options import TURBULENCE_MODELS
+
     k0 = 1.5 * (INTENSITY * speed) ** 2
-    omega0 = math.sqrt(k0) / (0.09**0.25 * LENGTH_FRACTION * opts.cylinder.diameter)
+    length = LENGTH_FRACTION * opts.cylinder.diameter
+    omega0 = math.sqrt(k0) / (0.09**0.25 * length)
+    eps0 = 0.09**0.75 * k0**1.5 / length
+    second, nut_wall = TURBULENCE_MODELS[opts.turbulence]
     far = lambda v: {"type": "inletOutlet", "inletValue": f"uniform {v}", "value": f"uniform {v}"}  # noqa: E731
     specs = {
         "U": (
@@ -226,14 +235,22 @@ def write_fields(folder: Path, opts: CaseOptions, speed: float) -> None:
             far(f"{omega0:.6g}"),
             {"type": "omegaWallFunction", "value": f"uniform {omega0:.6g}"},
         ),
+        "epsilon": (
+            "volScalarField",
+            "[0 2 -3 0 0 0 0]",
+            f"{eps0:.6g}",
+            far(f"{eps0:.6g}"),
+            {"type": "epsilonWallFunction", "value": f"uniform {eps0:.6g}"},
+        ),
         "nut": (
             "volScalarField",
             "[0 2 -1 0 0 0 0]",
             "0",
             {"type": "calculated", "value": "uniform 0"},
-            {"type": "nutkWallFunction", "value": "uniform 0"},
+            {"type": nut_wall, "value": "uniform 0"},
         ),
     }
+    specs.pop("epsilon" if second == "omega" else "omega")
     for name, (cls, dims, internal, farfield, wall) in specs.items():
         entries = {
             "dimensions": dims,

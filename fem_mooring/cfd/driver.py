@@ -22,7 +22,10 @@ from .trajectory import Trajectory, format_table
 
 
 def _digest(opts: CaseOptions, traj: Trajectory) -> str:
-    text = json.dumps(opts.to_dict(), sort_keys=True) + format_table(traj)
+    values = opts.to_dict()
+    if values["turbulence"] == "kOmegaSST":
+        del values["turbulence"]  # the default: the digest of the cases written before it
+    text = json.dumps(values, sort_keys=True) + format_table(traj)
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 

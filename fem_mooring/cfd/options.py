@@ -39,6 +39,15 @@ class MeshLevel:
         return self.cell / 2**self.surface
 
 
+#: RANS models: OpenFOAM's name -> (its second turbulence field, the wall function of nut).
+#: ``kOmegaSST`` with the standard (log-law) wall functions; ``realizableKE`` is the paper's
+#: (Section 2.5: realizable k-epsilon "with continuous wall functions"), here Spalding's
+#: law, continuous across the buffer layer.
+TURBULENCE_MODELS: dict[str, tuple[str, str]] = {
+    "kOmegaSST": ("omega", "nutkWallFunction"),
+    "realizableKE": ("epsilon", "nutUSpaldingWallFunction"),
+}
+
 #: Mesh levels (``tiny`` is the few-thousand-cell case of the default test suite).
 MESH_LEVELS: dict[str, MeshLevel] = {
     "tiny": MeshLevel(cell=2.0, surface=2, region=1, layers=0),
@@ -83,6 +92,7 @@ class CaseOptions:
         speed: largest speed of a point of the body along the motion [m/s]; with ``yplus``
             it sizes the first layer (``mesh.layer_spec``).
         yplus: target y+ of the first cell centre on the body at ``speed`` [-].
+        turbulence: a key of :data:`TURBULENCE_MODELS` (the RANS model).
     """
 
     buoy: str = "D0"
@@ -100,6 +110,7 @@ class CaseOptions:
     layer_expansion: float = 1.3
     speed: float = 1.0
     yplus: float = 100.0
+    turbulence: str = "kOmegaSST"
 
     _RANGES = {
         "amplitude": (0.0, 50.0, "[m]"),
@@ -125,6 +136,11 @@ class CaseOptions:
         if self.mesh not in MESH_LEVELS:
             raise SceneError(
                 "cfd.mesh", f"must be one of {', '.join(MESH_LEVELS)}; got {self.mesh!r}"
+            )
+        if self.turbulence not in TURBULENCE_MODELS:
+            raise SceneError(
+                "cfd.turbulence",
+                f"must be one of {', '.join(TURBULENCE_MODELS)}; got {self.turbulence!r}",
             )
         for name, (lo, hi, unit) in self._RANGES.items():
             v = _check_range(name, getattr(self, name), lo, hi, unit)

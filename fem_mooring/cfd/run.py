@@ -19,6 +19,7 @@ from pathlib import Path
 
 from . import foam
 
+#: The fields of a k-omega case (a case's own are those of its ``0.orig``: :func:`fields`).
 FIELDS = ("U", "p", "k", "omega", "nut")
 _TIME = re.compile(r"^Time = ([-+0-9.eE]+)\s*$")
 _CELLS = re.compile(r"^\s*cells:\s+(\d+)", re.M)
@@ -103,15 +104,21 @@ def _written(path: Path) -> bool:
         return False
 
 
+def fields(case: Path) -> tuple[str, ...]:
+    """The fields every time directory of the case holds: those it was written with."""
+    orig = Path(case) / "0.orig"
+    return tuple(sorted(f.name for f in orig.iterdir())) if orig.is_dir() else FIELDS
+
+
 def drop_incomplete(case: Path) -> float:
     """Remove time directories above 0 with a field or the points cut by a kill.
 
     Returns:
         The latest complete time [s] (0 when none), where pimpleFoam restarts.
     """
-    latest = 0.0
+    latest, names = 0.0, fields(case)
     for t, p in time_dirs(case):
-        files = [p / f for f in FIELDS] + [p / "polyMesh" / "points"]
+        files = [p / f for f in names] + [p / "polyMesh" / "points"]
         if t > 0 and not all(_written(f) for f in files):
             shutil.rmtree(p)
         else:

@@ -776,3 +776,39 @@ def test_an_iteration_starts_from_given_coefficients_and_keeps_to_them(tmp_path)
             cli_iterate._start(bad)
     assert cli_iterate._start([]) is None
     assert cli_iterate._start(["C_D2=13.1", "C_M1=0.735"]) == {"C_D2": 13.1, "C_M1": 0.735}
+
+
+def test_the_papers_turbulence_model_writes_its_fields_and_keeps_old_digests(tmp_path):
+    """turbulence = "realizableKE" (paper Section 2.5): epsilon in place of omega, with its
+    wall function, Spalding's continuous nut wall function, the model named, its field
+    solved; the default (k-omega SST) keeps the digest of cases written before the option
+    (their runs resume); an unknown model is refused naming the field."""
+    import hashlib
+
+    traj = trajectory.sinusoid(0.25, 5.0, 2.0)
+    ke = CaseOptions(mesh="tiny", amplitude=0.25, end_time=10.0, turbulence="realizableKE")
+    case.write_case(tmp_path / "ke", ke, traj)
+    orig = tmp_path / "ke" / "0.orig"
+    assert sorted(f.name for f in orig.iterdir()) == ["U", "epsilon", "k", "nut", "p"]
+    assert "epsilonWallFunction" in (orig / "epsilon").read_text()
+    assert "nutUSpaldingWallFunction" in (orig / "nut").read_text()
+    k = float((orig / "k").read_text().split("internalField")[1].split()[1].rstrip(";"))
+    e = float((orig / "epsilon").read_text().split("internalField")[1].split()[1].rstrip(";"))
+    length = case.LENGTH_FRACTION * ke.cylinder.diameter
+    assert e == pytest.approx(0.09**0.75 * k**1.5 / length, rel=1e-5)
+    assert "realizableKE" in (tmp_path / "ke/constant/turbulenceProperties").read_text()
+    assert "div(phi,epsilon)" in (tmp_path / "ke/system/fvSchemes").read_text()
+    assert "(U|k|omega|epsilon)" in (tmp_path / "ke/system/fvSolution").read_text()
+    from fem_mooring.cfd import run
+
+    assert run.fields(tmp_path / "ke") == ("U", "epsilon", "k", "nut", "p")
+    sst = CaseOptions(mesh="tiny", amplitude=0.25, end_time=10.0)
+    case.write_case(tmp_path / "sst", sst, traj)
+    assert "omega" in run.fields(tmp_path / "sst") and "epsilon" not in run.fields(tmp_path / "sst")
+    assert "nutkWallFunction" in (tmp_path / "sst/0.orig/nut").read_text()
+    old = {k: v for k, v in sst.to_dict().items() if k != "turbulence"}
+    text = json.dumps(old, sort_keys=True) + trajectory.format_table(traj)
+    assert driver._digest(sst, traj) == hashlib.sha256(text.encode()).hexdigest()[:16]
+    assert driver._digest(ke, traj) != driver._digest(sst, traj)
+    with pytest.raises(SceneError, match="cfd.turbulence: must be one of kOmegaSST"):
+        CaseOptions(turbulence="kEpsilon")

@@ -144,3 +144,29 @@ def test_cfd_run_stopped_by_sigterm_resumes_with_the_same_command(tmp_path):
     loads = results.read_loads(out)
     assert np.all(np.diff(loads.time) > 0) and loads.time[-1] == pytest.approx(3.0)
     assert (out / "postProcessing" / "forces" / f"{stopped:g}").is_dir()
+
+
+def test_the_papers_realizable_k_epsilon_case_runs_and_resumes(tmp_path):
+    """The paper's model (realizable k-epsilon, Spalding's continuous wall function): the
+    tiny case runs 0.2 s to finite loads with OpenFOAM's realizableKE and its epsilon
+    field, and a cut epsilon in the last write is dropped on resume."""
+    out = tmp_path / "ke"
+    traj = _tilting_motion()
+    opts = CaseOptions(
+        mesh="tiny",
+        amplitude=traj.amplitude,
+        end_time=END,
+        write_interval=0.1,
+        turbulence="realizableKE",
+    )
+    case.write_case(out, opts, traj)
+    run.build_mesh(out, nice=10)
+    run.solve(out, END, nice=10, progress=False)
+    log = (out / "log.pimpleFoam").read_text()
+    assert "realizableKE" in log and "Solving for epsilon" in log and "omega" not in log
+    loads = results.read_loads(out)
+    assert loads.time[-1] == pytest.approx(END) and np.all(np.isfinite(loads.force))
+    assert np.abs(loads.force[-1]).max() > 0
+    eps = out / "0.2" / "epsilon"
+    eps.write_text(eps.read_text()[: eps.stat().st_size // 2])
+    assert run.drop_incomplete(out) == pytest.approx(0.1) and not (out / "0.2").exists()
