@@ -27,6 +27,8 @@ from dolfinx import mesh as dmesh
 from mpi4py import MPI
 from petsc4py import PETSc
 
+from .jit_cache import compile_jit
+
 VERSION = tuple(int(p) for p in dolfinx.__version__.split(".")[:2])
 PETSC_VERSION = tuple(PETSc.Sys.getVersion())
 """(major, minor, subminor) of the PETSc that petsc4py runs on."""
@@ -165,13 +167,15 @@ def compile_form(form):
     So a form with several rules is compiled as one form per rule (a :class:`FormSum`) and
     assembled part by part: every kernel of every compiled form has a subdomain id of its
     own on every DOLFINx version.  A form with one rule compiles to a plain ``fem.Form``.
+    Every compilation goes through :func:`fem_mooring.jit_cache.compile_jit` (an
+    interrupted compilation does not leave FFCx's cache locked).
     """
     parts = _split(form)
     if parts is None:
-        return fem.form(form)
+        return compile_jit(fem.form, form)
     if len(parts) == 1:
-        return fem.form(parts[0])
-    return FormSum([fem.form(p) for p in parts], parts)
+        return compile_jit(fem.form, parts[0])
+    return FormSum([compile_jit(fem.form, p) for p in parts], parts)
 
 
 def form_parts(compiled, ufl_form) -> list[tuple]:
@@ -283,7 +287,7 @@ def interpolate_expression(f, expr) -> None:
     """Interpolate a UFL expression into the function ``f`` at its element's nodes."""
     pts = f.function_space.element.interpolation_points
     pts = pts() if callable(pts) else pts
-    f.interpolate(fem.Expression(expr, pts))
+    f.interpolate(compile_jit(fem.Expression, expr, pts))
 
 
 # ------------------------------------------------------- compiled-backend gather maps

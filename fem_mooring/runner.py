@@ -300,31 +300,50 @@ def run_scene(
         SceneError: bad input, or a checkpoint of another scene.
         NumericalFailure: the statics or the time integration failed.
     """
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    t_start = time.perf_counter()
-    prep = prepare(scene)
-    system, dynamic, integ = prep.system, prep.dynamic, prep.integ
-    log(
-        f"{scene.name}: {len(system.lines)} line(s), P = {system.degree}, {system.size} dofs, "
-        f"backend {system.backend}"
-        + (f" ({system.backend_note})" if system.backend_note else "")
-        + (f"; coupled right-hand side in Python ({note})" if (note := _fused_note(prep)) else "")
-    )
-    rec = Recorder(dynamic)
-    ck = None
-    if restart is not None:
-        ck = checkpoint.read(restart)
-        checkpoint.check(ck, scene.raw, dynamic.size, integ.ts_type, rec)
-    wall_before = ck.wall_time_s if ck else 0.0
-    digest = checkpoint.scene_hash(scene.raw)
+    run = _SceneRun(scene, Path(out), scene_text, log, restart)
+    x0, t0 = run.start()
+    failure = run.integrate(x0, t0, progress)
+    summary = run.finish(failure, window)
+    if failure is not None:
+        raise failure
+    return summary
 
-    def wall() -> float:
-        return wall_before + time.perf_counter() - t_start
 
-    def base(status: str, failure=None) -> dict:
+class _SceneRun:
+    """One run of :func:`run_scene`: its system, recorder, checkpoint and writes."""
+
+    def __init__(self, scene: Scene, out: Path, scene_text: str, log, restart: Path | None):
+        out.mkdir(parents=True, exist_ok=True)
+        self.t_start = time.perf_counter()
+        self.scene, self.out, self.scene_text, self.log = scene, out, scene_text, log
+        self.restart = restart
+        self.prep = prep = prepare(scene)
+        self.system, self.dynamic, self.integ = prep.system, prep.dynamic, prep.integ
+        system = self.system
+        log(
+            f"{scene.name}: {len(system.lines)} line(s), P = {system.degree}, "
+            f"{system.size} dofs, backend {system.backend}"
+            + (f" ({system.backend_note})" if system.backend_note else "")
+            + (f"; coupled right-hand side in Python ({n})" if (n := _fused_note(prep)) else "")
+        )
+        self.rec = Recorder(self.dynamic)
+        self.ck = None
+        if restart is not None:
+            self.ck = checkpoint.read(restart)
+            checkpoint.check(self.ck, scene.raw, self.dynamic.size, self.integ.ts_type, self.rec)
+        self.wall_before = self.ck.wall_time_s if self.ck else 0.0
+        self.digest = checkpoint.scene_hash(scene.raw)
+        self.snap: dict = {}  # the integrator's state at the last output time (checkpoints)
+
+    def wall(self) -> float:
+        """Wall time of the run, restarts included [s]."""
+        return self.wall_before + time.perf_counter() - self.t_start
+
+    def base(self, status: str, failure=None) -> dict:
+        """The summary's common entries."""
+        rec, integ, system, ck = self.rec, self.integ, self.system, self.ck
         return {
-            "scene": scene.name,
+            "scene": self.scene.name,
             "complete": status == "complete",
             "status": status,
             "failure": failure,
@@ -335,135 +354,153 @@ def run_scene(
             "degree": system.degree,
             "ts_type": integ.ts_type,
             "backend": system.backend,
-            "wall_time_s": wall(),
+            "wall_time_s": self.wall(),
             "restarted_at": ck.time if ck else None,
-            "scene_hash": digest,
+            "scene_hash": self.digest,
         }
 
-    def meta(complete: bool, failure: str = "") -> dict:
+    def meta(self, complete: bool, failure: str = "") -> dict:
+        """The attributes of ``results.h5``."""
         return {
             "complete": complete,
             "failure": failure,
-            "t_reached": float(rec.times[-1]) if len(rec) else 0.0,
-            "ts_type": integ.ts_type,
-            "degree": system.degree,
-            "body_names": [b.name for b in scene.bodies],
+            "t_reached": float(self.rec.times[-1]) if len(self.rec) else 0.0,
+            "ts_type": self.integ.ts_type,
+            "degree": self.system.degree,
+            "body_names": [b.name for b in self.scene.bodies],
         }
 
-    def write_partial(t: float) -> None:
-        write_h5(out / "results.h5", rec, scene_text, meta(False), compression=None)
-        write_json(out / "summary.json", base("partial"), sync=True)
+    def write_partial(self, t: float) -> None:
+        """The results so far, marked incomplete."""
+        write_h5(self.out / "results.h5", self.rec, self.scene_text, self.meta(False),
+                 compression=None)  # fmt: skip
+        write_json(self.out / "summary.json", self.base("partial"), sync=True)
 
-    o = scene.output
-    snap: dict = {}  # the integrator's state at the last output time, for a checkpoint
-
-    def record(t: float, x: np.ndarray) -> None:
-        rec(t, x)
-        if o.checkpoint_every > 0:
-            snap.update(
+    def record(self, t: float, x: np.ndarray) -> None:
+        """One output; with checkpoints on, the integrator's state to checkpoint."""
+        self.rec(t, x)
+        if self.scene.output.checkpoint_every > 0:
+            integ = self.integ
+            self.snap.update(
                 t=float(t),
                 x=np.array(x, copy=True),
                 dt=float(integ.ts.getTimeStep()),
                 steps=integ.steps,
                 rhs_calls=integ.rhs_calls,
-                n=len(rec),
+                n=len(self.rec),
             )
 
-    def write_checkpoint(t: float | None = None, x=None) -> None:
-        """Checkpoint at the last output time (what ``record`` kept)."""
+    def write_checkpoint(self, t: float | None = None, x=None) -> None:
+        """Checkpoint at the last output time (what :meth:`record` kept)."""
+        snap = self.snap
         ck_now = checkpoint.Checkpoint(
             state=snap["x"],
             time=snap["t"],
             dt=snap["dt"],
             steps=snap["steps"],
             rhs_calls=snap["rhs_calls"],
-            wall_time_s=wall(),
-            scene_hash=digest,
-            ts_type=integ.ts_type,
-            records=rec.arrays(snap["n"]),
-            balance=system.balance,
+            wall_time_s=self.wall(),
+            scene_hash=self.digest,
+            ts_type=self.integ.ts_type,
+            records=self.rec.arrays(snap["n"]),
+            balance=self.system.balance,
         )
-        checkpoint.write(out / checkpoint.NAME, ck_now)
+        checkpoint.write(self.out / checkpoint.NAME, ck_now)
 
-    write_json(out / "summary.json", base("partial"), sync=True)  # no stale "complete"
-    if ck is None:
-        (out / "results.h5").unlink(missing_ok=True)
+    def start(self) -> tuple[np.ndarray, float]:
+        """The initial state and time: the statics, or the checkpoint's state."""
+        write_json(self.out / "summary.json", self.base("partial"), sync=True)  # no stale one
+        ck = self.ck
+        if ck is None:
+            (self.out / "results.h5").unlink(missing_ok=True)
+            try:
+                x0 = initial_state(self.prep, self.log)
+            except NumericalFailure as exc:
+                write_json(self.out / "summary.json", self.base("failed", str(exc)), sync=True)
+                raise
+            return x0, 0.0
+        self.system.balance = ck.balance
+        self.integ.step_count, self.integ.rhs_calls = ck.steps, ck.rhs_calls
+        self.log(f"restart from {self.restart} at t = {ck.time:g} s, step {ck.steps}; "
+                 "statics skipped")  # fmt: skip
+        self.write_partial(ck.time)
+        return ck.state, ck.time
+
+    def integrate(self, x0: np.ndarray, t0: float, progress) -> NumericalFailure | None:
+        """Step to the end time, writing at the output cadence; the failure, if any."""
+        ts, o, ck, integ = self.scene.time, self.scene.output, self.ck, self.integ
+        n_out = int(round(ts.t_end / ts.output_dt))
+        times = np.linspace(0.0, ts.t_end, n_out + 1)[1:]
+        if ck is not None:
+            times = times[len(self.rec.times) - 1 :]
+        writer = PeriodicWriter(
+            self.record,
+            self.write_partial,
+            self.write_checkpoint,
+            flush_every=o.flush_every,
+            flush_wall=o.flush_wall,
+            flush_gap=o.flush_gap,
+            checkpoint_every=o.checkpoint_every,
+            t0=t0,
+            write_at_start=ck is None,
+        )
+
+        def deliver(t: float, x: np.ndarray) -> None:
+            writer(t, x)
+            if progress is not None:
+                progress.update(t, integ.steps)
+
+        failure = None
+        self.t_step, self.c_step = time.perf_counter(), time.process_time()
         try:
-            x0 = initial_state(prep, log)
+            integ.run(x0, t0, times, deliver, resume=ck is not None, dt=ck.dt if ck else None)
         except NumericalFailure as exc:
-            write_json(out / "summary.json", base("failed", str(exc)), sync=True)
+            failure = exc
+        except KeyboardInterrupt:  # Ctrl-C, or SIGTERM under the command: keep what was computed
+            self.interrupted(t0)
             raise
-        t0 = 0.0
-    else:
-        x0, t0 = ck.state, ck.time
-        system.balance = ck.balance
-        integ.step_count, integ.rhs_calls = ck.steps, ck.rhs_calls
-        log(f"restart from {restart} at t = {t0:g} s, step {ck.steps}; statics skipped")
-        write_partial(t0)
-    ts = scene.time
-    n_out = int(round(ts.t_end / ts.output_dt))
-    times = np.linspace(0.0, ts.t_end, n_out + 1)[1:]
-    if ck is not None:
-        times = times[len(rec.times) - 1 :]
-    writer = PeriodicWriter(
-        record,
-        write_partial,
-        write_checkpoint,
-        flush_every=o.flush_every,
-        flush_wall=o.flush_wall,
-        flush_gap=o.flush_gap,
-        checkpoint_every=o.checkpoint_every,
-        t0=t0,
-        write_at_start=ck is None,
-    )
-    failure = None
-    t_step, c_step = time.perf_counter(), time.process_time()
+        finally:
+            if progress is not None:
+                progress.close()
+        return failure
 
-    def deliver(t: float, x: np.ndarray) -> None:
-        writer(t, x)
-        if progress is not None:
-            progress.update(t, integ.steps)
-
-    try:
-        integ.run(x0, t0, times, deliver, resume=ck is not None, dt=ck.dt if ck else None)
-    except NumericalFailure as exc:
-        failure = exc
-    except KeyboardInterrupt:  # Ctrl-C, or SIGTERM under the command: keep what was computed
+    def interrupted(self, t0: float) -> None:
+        """Write what was computed before an interruption (and its checkpoint)."""
+        rec = self.rec
         rec.trim()
         msg = f"interrupted at t = {float(rec.times[-1]) if len(rec) else t0:g} s"
-        if snap and snap["n"] <= len(rec):
-            write_checkpoint()
-        write_h5(out / "results.h5", rec, scene_text, meta(False, msg))
-        write_json(out / "summary.json", base("interrupted", msg), sync=True)
-        raise
-    finally:
-        if progress is not None:
-            progress.close()
-    stepping = time.perf_counter() - t_step
-    stepping_cpu = time.process_time() - c_step
-    summary = base(
-        "complete" if failure is None else "failed", None if failure is None else str(failure)
-    )
-    summary["stepping_time_s"] = stepping
-    summary["stepping_cpu_time_s"] = stepping_cpu
-    summary["resolution_warning"] = integ.resolution_warning
-    summary["newton"] = integ.newton_stats()
-    if integ.resolution_warning:
-        log(integ.resolution_warning["message"])
-    summary["lines"] = summarize(rec, window)
-    if scene.bodies or scene.analysis.points:
-        from .report import leg_summary
+        if self.snap and self.snap["n"] <= len(rec):
+            self.write_checkpoint()
+        write_h5(self.out / "results.h5", rec, self.scene_text, self.meta(False, msg))
+        write_json(self.out / "summary.json", self.base("interrupted", msg), sync=True)
 
-        summary.update(leg_summary(scene, rec))
-    write_h5(out / "results.h5", rec, scene_text, meta(failure is None, summary["failure"] or ""))
-    plot(out / "tensions.png", rec)
-    if scene.bodies:
-        from .report import plot_leg
+    def finish(self, failure: NumericalFailure | None, window: float | None) -> dict:
+        """Write the results, plots, VTK shapes and the summary (last); the summary."""
+        stepping = time.perf_counter() - self.t_step
+        stepping_cpu = time.process_time() - self.c_step
+        scene, rec, integ, out = self.scene, self.rec, self.integ, self.out
+        summary = self.base(
+            "complete" if failure is None else "failed", None if failure is None else str(failure)
+        )
+        summary["stepping_time_s"] = stepping
+        summary["stepping_cpu_time_s"] = stepping_cpu
+        summary["resolution_warning"] = integ.resolution_warning
+        summary["newton"] = integ.newton_stats()
+        if integ.resolution_warning:
+            self.log(integ.resolution_warning["message"])
+        summary["lines"] = summarize(rec, window)
+        if scene.bodies or scene.analysis.points:
+            from .report import leg_summary
 
-        plot_leg(out / "leg.png", scene, rec)
-    write_vtk(out / "vtk", rec)
-    summary["wall_time_s"] = wall()
-    write_json(out / "summary.json", summary, sync=True)  # last: complete means all written
-    if failure is not None:
-        raise failure
-    return summary
+            summary.update(leg_summary(scene, rec))
+        write_h5(out / "results.h5", rec, self.scene_text,
+                 self.meta(failure is None, summary["failure"] or ""))  # fmt: skip
+        plot(out / "tensions.png", rec)
+        if scene.bodies:
+            from .report import plot_leg
+
+            plot_leg(out / "leg.png", scene, rec)
+        write_vtk(out / "vtk", rec)
+        summary["wall_time_s"] = self.wall()
+        write_json(out / "summary.json", summary, sync=True)  # last: complete means all written
+        return summary
