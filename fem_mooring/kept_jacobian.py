@@ -10,11 +10,29 @@ It uses the integrator's ``system``, ``jacobian_lag``, ``recombine``, ``step_cou
 from __future__ import annotations
 
 import numpy as np
+from petsc4py import PETSc
 
 
 class KeptJacobian:
     """The IJacobian callback of an :class:`~fem_mooring.timestepping.Integrator` that keeps
     a Jacobian while it is fresh (a base class)."""
+
+    def _init_jacobian(self, lag: int, recombine: bool, slack_refresh: bool) -> None:
+        """The kept Jacobian's settings and counters (none built yet)."""
+        #: Steps a Jacobian is kept for (implicit types); 1 builds a fresh one per step.
+        self.jacobian_lag = int(lag)
+        self.jacobian_builds = 0
+        self.jacobian_reuses = 0
+        #: kept Jacobians recombined for a new shift (:meth:`_ijacobian`)
+        self.jacobian_reshifts = 0
+        self.recombine = bool(recombine)
+        #: Jacobians built, by the reason of :meth:`_rebuild_reason`
+        self.jacobian_reasons: dict[str, int] = {}
+        self._jac_step: int | None = None
+        self._jac_shift = 0.0
+        self._jac_slack = None
+        #: a kept Jacobian is rebuilt when a cable node crossed between slack and taut
+        self.slack_refresh = bool(slack_refresh)
 
     def _ijacobian(self, ts, t, X, Xdot, a, J, P):
         """Assemble the Jacobian, or keep the last one (and its LU factors) when it is fresh.
@@ -81,3 +99,37 @@ class KeptJacobian:
         nc = getattr(self.system, "cable_size", self.system.size)
         q = np.asarray(x[:nc]).reshape(-1, 9)[:, 6:9]
         return np.einsum("ij,ij->i", q, q) <= 1.0
+
+    def newton_stats(self) -> dict | None:
+        """Implicit types: the Newton iterations, the failed Newton solves and rejected
+        steps (each one a step PETSc retried or the end of the run) and the Jacobians
+        built (with the reasons, :meth:`_rebuild_reason`), recombined for a new shift and
+        kept, over the integrator's life, and the entries of the Jacobian's matrix and of
+        its LU factors; None for explicit types."""
+        if self.explicit:
+            return None
+        ts = self.ts
+        return {
+            "iterations": int(ts.getSNESIterations()),
+            "failures": int(ts.getSNESFailures()),
+            "rejections": int(ts.getStepRejections()),
+            "jacobians": self.jacobian_builds,
+            "jacobian_reuses": self.jacobian_reuses,
+            "jacobian_reshifts": self.jacobian_reshifts,
+            "jacobian_reasons": dict(self.jacobian_reasons),
+            **self._matrix_entries(),
+        }
+
+    def _matrix_entries(self) -> dict:
+        """The entries the implicit Jacobian's matrix stores and its LU factors hold
+        (where PETSc's own LU factored it; docs/scenes.md ``time.jacobian_sparsity``)."""
+        out = {}
+        J = getattr(self, "J", None)
+        if J is not None:
+            out["jacobian_entries"] = int(J.getInfo()["nz_used"])
+        try:
+            F = self.ts.getSNES().getKSP().getPC().getFactorMatrix()
+            out["lu_factor_entries"] = int(F.getInfo()["nz_used"])
+        except PETSc.Error:  # not factored (yet), or not an LU
+            pass
+        return out

@@ -46,7 +46,8 @@ from fem_mooring.laws import make_law
 from fem_mooring.line import EndSpec, LineSpec
 from fem_mooring.statics import StaticSolver
 from fem_mooring.system import CableSystem, Environment
-from fem_mooring.timestepping import EXPLICIT_TYPES, Integrator
+from fem_mooring.timestepping import Integrator
+from fem_mooring.ts_setup import EXPLICIT_TYPES
 
 # --- the case ---------------------------------------------------------------------------
 
