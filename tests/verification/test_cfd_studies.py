@@ -5,7 +5,7 @@ periods: C_M within 15 % of DNV's 0.61 (paper Table 3, D0^DNV) and converging un
 refinement. Steady towing at Re = 1.05e5: C_D of the finite cylinder in cross flow against
 the published 0.65 (Wieselsberger's finite cylinders in White, Fluid Mechanics: 0.64 at
 L/D = 1, 0.68 at L/D = 2, free ends, Re ~ 1e4-1e5, interpolated to h/D = 1.155), inside
-the band of the mesh levels.
+the band of the mesh levels, with k-omega SST and with the paper's realizable k-epsilon.
 ``FEM_MOORING_CFD_STUDY`` keeps the runs in that folder (resumable) instead of tmp.
 """
 
@@ -50,8 +50,14 @@ def test_the_added_mass_converges_under_mesh_refinement(folder):
     assert abs(c[2] - c[1]) < abs(c[1] - c[0])
 
 
-def test_steady_drag_band_of_the_meshes_holds_the_published_value(folder):
-    # the study's tow: U = 0.05 m/s, Re = U D / nu = 1.05e5
-    cds = [cfd_study.drag(m, folder / f"drag_{m}", progress=False)["c_d"] for m in ("M1", "M2")]
+@pytest.mark.parametrize("turbulence", ["kOmegaSST", "realizableKE"])
+def test_steady_drag_band_of_the_meshes_holds_the_published_value(folder, turbulence):
+    # the study's tow: U = 0.05 m/s, Re = U D / nu = 1.05e5; k-omega SST and the paper's
+    # realizable k-epsilon (the folders of `cfd_study drag --turbulence`)
+    tag = "" if turbulence == "kOmegaSST" else f"_{turbulence}"
+    cds = [
+        cfd_study.drag(m, folder / f"drag_{m}{tag}", turbulence=turbulence, progress=False)["c_d"]
+        for m in ("M1", "M2")
+    ]
     spread = abs(cds[1] - cds[0])
     assert min(cds) - spread <= C_D_PUBLISHED <= max(cds) + spread
