@@ -43,9 +43,21 @@ def scale_sets(buoy: str, coefficients: dict[str, float], body: int = 0) -> list
 
 
 def run_leg(scene: Path, out: Path, sets: list[str]) -> Path:
-    """``fem-mooring run SCENE --out OUT --set ...`` unless OUT holds a complete run."""
+    """``fem-mooring run SCENE --out OUT --set ...`` unless OUT holds a complete run of
+    this scene with these overrides; a complete run of another (its ``scene_hash``) is
+    refused, naming OUT."""
     summary = Path(out) / "summary.json"
-    if summary.exists() and json.loads(summary.read_text()).get("complete"):
+    done = json.loads(summary.read_text()) if summary.exists() else {}
+    if done.get("complete"):
+        from ..checkpoint import scene_hash
+        from ..scene import load
+
+        if done.get("scene_hash") != scene_hash(load(scene, list(sets)).raw):
+            raise SceneError(
+                "--out",
+                f"{out} holds a complete leg run of another scene or other overrides than "
+                f"{' '.join(sets)}: give a new --out or remove {out}",
+            )
         return Path(out) / "results.h5"
     cmd = [sys.executable, "-m", "fem_mooring", "run", str(scene), "--out", str(out), "--quiet"]
     for s in sets:

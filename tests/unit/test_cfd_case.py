@@ -812,3 +812,23 @@ def test_the_papers_turbulence_model_writes_its_fields_and_keeps_old_digests(tmp
     assert driver._digest(ke, traj) != driver._digest(sst, traj)
     with pytest.raises(SceneError, match="cfd.turbulence: must be one of kOmegaSST"):
         CaseOptions(turbulence="kEpsilon")
+
+
+def test_a_kept_leg_run_must_be_of_the_same_scene_and_overrides(tmp_path):
+    """run_leg keeps a complete run only if its scene hash is that of the scene with the
+    overrides asked for; another run in the folder is refused, naming it."""
+    from fem_mooring.cfd import iterate
+    from fem_mooring.checkpoint import scene_hash
+    from fem_mooring.scene import load
+    from tests.helpers import CASES
+
+    scene = CASES / "leg_D0_cyclic.toml"
+    sets = ["lines.line2.end.period=7", *iterate.scale_sets("D0", iterate.dnv("D0"))]
+    out = tmp_path / "leg"
+    out.mkdir()
+    good = {"complete": True, "scene_hash": scene_hash(load(scene, sets).raw)}
+    (out / "summary.json").write_text(json.dumps(good))
+    assert iterate.run_leg(scene, out, sets) == out / "results.h5"
+    other = [*sets[:1], *iterate.scale_sets("D0", {**iterate.dnv("D0"), "C_D2": 5.0})]
+    with pytest.raises(SceneError, match="--out: .* holds a complete leg run of another"):
+        iterate.run_leg(scene, out, other)
