@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
 import sys
 from pathlib import Path
 
@@ -119,7 +120,8 @@ def rows(rec: dict, fits: dict, buoy: str) -> dict[str, tuple[str, dict]]:
 
 
 def folder(name: str) -> str:
-    return name.replace(", ", "_").replace(" ", "_")
+    """The run folder of a row: its name with ``_`` for the spaces, no punctuation."""
+    return re.sub(r"[^A-Za-z0-9_.-]", "", name.replace(", ", "_").replace(" ", "_"))
 
 
 def study(a) -> dict:

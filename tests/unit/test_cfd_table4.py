@@ -45,6 +45,8 @@ def test_the_rows_are_the_converged_reference_and_the_compared_coefficients():
     given = t4.rows(rec, fits, "D0")
     assert given["quad, the iteration's start"] == ("quad", start)
     assert len({t4.folder(n) for n in given}) == len(given) == len(rows) + 1
+    assert t4.folder("quad, the iteration's start") == "quad_the_iterations_start"
+    assert t4.folder("quad, paper Table 3") == "quad_paper_Table_3"  # the folders kept
 
 
 def test_an_unconverged_or_missing_iteration_is_refused(tmp_path):
