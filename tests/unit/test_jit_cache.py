@@ -70,9 +70,9 @@ def test_an_interrupted_compilation_leaves_no_lock(tmp_path):
     )  # fmt: skip
     assert proc.stdout.readline().strip() == "compiling"
     deadline = time.monotonic() + 120
-    while not list((tmp_path / "fenics").glob("*.c")) and time.monotonic() < deadline:
-        time.sleep(0.01)  # the lock is made once the form is analysed
-    time.sleep(0.2)
+    while not list((tmp_path / "fenics").glob("libffcx_forms_*.c")):
+        assert time.monotonic() < deadline and proc.poll() is None
+        time.sleep(0.005)  # the form's lock: made before its code is generated and compiled
     proc.send_signal(signal.SIGINT)
     out, err = proc.communicate(timeout=300)
     assert "done" not in out, "the compilation finished before the interruption"
