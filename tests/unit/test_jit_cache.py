@@ -16,8 +16,11 @@ import pytest
 
 from tests.helpers import cli_env
 
-#: Compiles one DG form; prints "compiling" before and "done" after.
+#: Compiles one DG form; prints "compiling" before and "done" after.  Ctrl-C raises
+#: KeyboardInterrupt in it even when started with SIGINT ignored (a background job's).
 CHILD = """
+import signal
+signal.signal(signal.SIGINT, signal.default_int_handler)
 import numpy as np
 import ufl
 from dolfinx import fem
