@@ -611,46 +611,19 @@ def parse(data: dict, base: Path | None = None) -> Scene:
     if not isinstance(lines_raw, list) or not lines_raw:
         raise SceneError("lines", "expected a non-empty array of tables [[lines]]")
     lines = [_line(d, k, materials, env, bodies, base) for k, d in enumerate(lines_raw)]
-    attachments = []
-    for k, ln in enumerate(lines):
-        for which, e in enumerate((ln.start, ln.end)):
-            if getattr(e, "body", None) is not None:
-                attachments.append((k, which, *e.body))
+    attachments = [
+        (k, which, *e.body)
+        for k, ln in enumerate(lines)
+        for which, e in enumerate((ln.start, ln.end))
+        if getattr(e, "body", None) is not None
+    ]
     names = [ln.name for ln in lines]
     if len(set(names)) != len(names):
         raise SceneError("lines", f"line names must be unique, got {names}")
-    disc = _table(data.get("discretisation", {}), "discretisation")
-    _keys(
-        disc,
-        "discretisation",
-        {"degree", "quadrature_degree", "limiter", "viscosity", "resolution_guard"},
-    )
-    degree = _num(disc, "degree", "discretisation", 1, MAX_DEGREE, 4, integer=True)
-    qd = _num(disc, "quadrature_degree", "discretisation", 1, 40, None, integer=True)
-    viscosity = _viscosity(disc)
-    guard = _str(disc, "resolution_guard", "discretisation", FRONT_MODES, default="warn")
+    degree, qd, viscosity, guard = _discretisation(data.get("discretisation", {}))
     if "time" not in data:
         raise SceneError("time", "missing (required)")
-    st = data.get("statics", {"enabled": True})
-    st = _table(st, "statics")
-    _keys(st, "statics", {"enabled", "balance"})
-    enabled = st.get("enabled", True)
-    if not isinstance(enabled, bool):
-        raise SceneError("statics.enabled", f"expected true or false, got {enabled!r}")
-    balance = st.get("balance", True)
-    if not isinstance(balance, bool):
-        raise SceneError("statics.balance", f"expected true or false, got {balance!r}")
-    if enabled:
-        for ln in lines:
-            ends = (ln.start, ln.end)
-            if all(e.kind != "free" for e in ends):
-                span = np.linalg.norm(np.asarray(ln.end.position) - np.asarray(ln.start.position))
-                if span > 1.1 * ln.length:
-                    raise SceneError(
-                        f"lines[{names.index(ln.name)}].length",
-                        f"{ln.length:g} m cannot span its ends {span:g} m apart in a static "
-                        "solve (strain above 10 %)",
-                    )
+    enabled, balance = _statics(data.get("statics", {"enabled": True}), lines)
     time_spec = _time(data["time"], _excitation_period(data))
     _check_motion_coverage(lines, time_spec.t_end)
     return Scene(
@@ -670,6 +643,46 @@ def parse(data: dict, base: Path | None = None) -> Scene:
         resolution_guard=guard,
         static_balance=balance,
     )
+
+
+def _discretisation(raw) -> tuple[int, int | None, ViscositySpec | None, str]:
+    """``[discretisation]``: the degree, the quadrature degree, the shock capturing and
+    the resolution guard's mode."""
+    disc = _table(raw, "discretisation")
+    _keys(
+        disc,
+        "discretisation",
+        {"degree", "quadrature_degree", "limiter", "viscosity", "resolution_guard"},
+    )
+    degree = _num(disc, "degree", "discretisation", 1, MAX_DEGREE, 4, integer=True)
+    qd = _num(disc, "quadrature_degree", "discretisation", 1, 40, None, integer=True)
+    viscosity = _viscosity(disc)
+    guard = _str(disc, "resolution_guard", "discretisation", FRONT_MODES, default="warn")
+    return degree, qd, viscosity, guard
+
+
+def _statics(raw, lines: list) -> tuple[bool, bool]:
+    """``[statics]``: enabled and balance; with the statics on, a line whose fixed ends
+    are farther apart than 1.1 times its length is refused (strain above 10 %)."""
+    st = _table(raw, "statics")
+    _keys(st, "statics", {"enabled", "balance"})
+    enabled = st.get("enabled", True)
+    if not isinstance(enabled, bool):
+        raise SceneError("statics.enabled", f"expected true or false, got {enabled!r}")
+    balance = st.get("balance", True)
+    if not isinstance(balance, bool):
+        raise SceneError("statics.balance", f"expected true or false, got {balance!r}")
+    if enabled:
+        for k, ln in enumerate(lines):
+            if all(e.kind != "free" for e in (ln.start, ln.end)):
+                span = np.linalg.norm(np.asarray(ln.end.position) - np.asarray(ln.start.position))
+                if span > 1.1 * ln.length:
+                    raise SceneError(
+                        f"lines[{k}].length",
+                        f"{ln.length:g} m cannot span its ends {span:g} m apart in a static "
+                        "solve (strain above 10 %)",
+                    )
+    return enabled, balance
 
 
 def _viscosity(disc: dict) -> ViscositySpec | None:
